@@ -1,0 +1,1 @@
+"""OpenMMLab-style projects namespace; MapRF lives in ``projects.maprf``."""

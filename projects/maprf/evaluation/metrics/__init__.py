@@ -1,0 +1,3 @@
+from .chamfer_ap_metric import ChamferAPMetric
+
+__all__ = ['ChamferAPMetric']

@@ -1,0 +1,14 @@
+"""Map elements and polylines: the one home of all polyline code."""
+from .map_elements import MAP_CLASSES, MapElements
+from .map_json import (MapJSON, MapJSONError, MapJSONSample, dump_map_json,
+                       load_map_json)
+from .map_prediction import MapPrediction
+from .permutation import permutation_indices, permute_points
+from .resample import pad_polylines, polyline_lengths, resample_polylines
+
+__all__ = [
+    'MAP_CLASSES', 'MapElements', 'MapPrediction', 'MapJSON',
+    'MapJSONError', 'MapJSONSample', 'dump_map_json', 'load_map_json',
+    'permutation_indices', 'permute_points', 'pad_polylines',
+    'polyline_lengths', 'resample_polylines'
+]

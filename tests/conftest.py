@@ -1,0 +1,31 @@
+import gzip
+import json
+import os.path as osp
+import sys
+
+import pytest
+
+ROOT = osp.dirname(osp.dirname(osp.abspath(__file__)))
+METRIC_CASES = osp.join(ROOT, 'tests', 'data', 'metric_cases')
+
+# Test helpers (e.g. the reference protocol) import as plain modules.
+sys.path.insert(0, osp.join(ROOT, 'tests', 'evaluation'))
+
+
+@pytest.fixture
+def repo_root():
+    return ROOT
+
+
+@pytest.fixture
+def metric_case():
+    """Paths and expected results of a shared metric test vector."""
+
+    def get(name):
+        with gzip.open(osp.join(METRIC_CASES, f'{name}_expected.json.gz'),
+                       'rt') as f:
+            expected = json.load(f)
+        return (osp.join(METRIC_CASES, f'{name}_pred.json.gz'),
+                osp.join(METRIC_CASES, f'{name}_gt.json.gz'), expected)
+
+    return get

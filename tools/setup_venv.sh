@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Creates (or reuses) .venv in the checkout and installs MapRF into it.
+#   bash tools/setup_venv.sh           runtime (CPU build of torch)
+#   bash tools/setup_venv.sh tests     runtime and the test tools
+# PYTHON picks the interpreter that makes the venv (default python3).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ ! -x .venv/bin/python ]; then
+    "${PYTHON:-python3}" -m venv .venv
+fi
+# torch first and pinned: anything unpinned would pull a CUDA build.
+reqs=(-r requirements/cpu.txt -r requirements/runtime.txt)
+if [ "${1:-}" = "tests" ]; then
+    reqs+=(-r requirements/tests.txt)
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check "${reqs[@]}"
+.venv/bin/python -m pip install --quiet --disable-pip-version-check \
+    --no-build-isolation --no-deps -e .
