@@ -68,6 +68,7 @@ def test_two_process_cpu_training_and_resume(repo_root, tmp_path):
               osp.join(repo_root, CONFIG), '2', '--work-dir', work)
     assert 'Distributed training: True' in out
     assert len(val_maps(out)) == 2
+    assert osp.exists(tmp_path / 'data/toy/gt/val.json')  # cwd-relative
     assert osp.exists(osp.join(work, 'epoch_2.pth'))
     out = run(repo_root, tmp_path, *env_args, 'bash',
               osp.join(repo_root, 'tools/dist_train.sh'),
