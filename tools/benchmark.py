@@ -1,14 +1,21 @@
 """Speed benchmarks; each prints one JSON line of figures.
 
     python tools/benchmark.py eval [--frames 6000] [--seed 0]
+    python tools/benchmark.py render [--frames 100] [--seed 0]
 
 eval: Chamfer-AP evaluation (BEV and 3D) of ``--frames`` generated frames,
 each with about 30 GT elements (smooth curves and crossing rings, 20 to 60
 raw vertices) and 50 predictions of 20 points (noisy, partial and duplicate
 detections of the GT plus false positives). The data is generated before
 the clock starts; the time is the evaluation alone (resampling, pruning,
-distances, buffers, assignment, AP). Commands and figures:
-docs/benchmarks.md.
+distances, buffers, assignment, AP).
+
+render: the synthetic world's renderer at the default CPU resolution
+(nuScenes-like rig, 6 cameras of 112 x 63, hilly terrain): ``--frames``
+frames of one scene, timed for the rendering alone (ray casting and
+shading) and for a frame's whole production (rendering, GT clipping, 2D
+labels, JPEG and PNG encoding in memory). Scene building is reported
+apart. Commands and figures: docs/benchmarks.md.
 """
 import argparse
 import json
@@ -17,6 +24,7 @@ import platform
 import time
 
 import numpy as np
+import torch
 
 from projects.maprf.evaluation import chamfer_ap
 from projects.maprf.structures import MapJSONSample, resample_polylines
@@ -97,15 +105,62 @@ def bench_eval(args):
     return figures
 
 
-BENCHMARKS = dict(eval=bench_eval)
+def bench_render(args):
+    import cv2
+
+    from projects.maprf.datasets.synthetic import (WorldSettings,
+                                                   build_scene, load_rig)
+    from projects.maprf.datasets.synthetic.generator import frame_elements
+    from projects.maprf.datasets.synthetic.labels2d import project_labels
+    from projects.maprf.datasets.synthetic.renderer import Renderer
+    settings = WorldSettings(frames=max(args.frames, 20))
+    start = time.perf_counter()
+    world, poses, _ = build_scene(np.random.default_rng(args.seed),
+                                  settings)
+    rig = load_rig(settings.rig, settings.image_scale)
+    renderer = Renderer(world, rig)
+    build = time.perf_counter() - start
+    renderer.render(poses[0], 0)  # warm-up
+    start = time.perf_counter()
+    for f in range(args.frames):
+        renderer.render(poses[f % len(poses)], f)
+    render = time.perf_counter() - start
+    start = time.perf_counter()
+    for f in range(args.frames):
+        pose = poses[f % len(poses)]
+        images, distances = renderer.render(pose, f)
+        pieces = frame_elements(world.elements, pose, settings.pc_range)
+        semantic, instance = project_labels(pieces, rig, distances,
+                                            settings.label_width)
+        for image, sem, ins in zip(images, semantic, instance):
+            cv2.imencode('.jpg', image, [cv2.IMWRITE_JPEG_QUALITY, 92])
+            cv2.imencode('.png', sem)
+            cv2.imencode('.png', ins.astype(np.uint16))
+    full = time.perf_counter() - start
+    w, h = rig.sizes[0]
+    return dict(
+        benchmark='render',
+        cameras=len(rig),
+        image=f'{w}x{h}',
+        frames=args.frames,
+        scene_build_seconds=round(build, 3),
+        render_frames_per_second=round(args.frames / render, 1),
+        frame_with_labels_frames_per_second=round(args.frames / full, 1),
+        threads=torch.get_num_threads())
+
+
+BENCHMARKS = dict(eval=bench_eval, render=bench_render)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('benchmark', choices=sorted(BENCHMARKS))
-    parser.add_argument('--frames', type=int, default=6000)
+    parser.add_argument('--frames', type=int, help='frames (default: eval '
+                        '6000, render 100)')
     parser.add_argument('--seed', type=int, default=0)
     args = parser.parse_args()
+    if args.frames is None:
+        args.frames = 6000 if args.benchmark == 'eval' else 100
     figures = BENCHMARKS[args.benchmark](args)
     figures.update(
         cpu_count=os.cpu_count(), machine=platform.machine(),

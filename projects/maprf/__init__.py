@@ -9,7 +9,7 @@ from .registry import SCOPE
 
 compat.apply_patches()
 
-from . import datasets, evaluation, models, structures  # noqa: E402
+from . import datasets, evaluation, geometry, models, structures  # noqa: E402
 
-__all__ = ['SCOPE', 'compat', 'datasets', 'evaluation', 'models',
+__all__ = ['SCOPE', 'compat', 'datasets', 'evaluation', 'geometry', 'models',
            'structures']

@@ -1,4 +1,5 @@
 """Map elements and polylines: the one home of all polyline code."""
+from .clip import clip_polyline
 from .map_elements import MAP_CLASSES, MapElements
 from .map_json import (MapJSON, MapJSONError, MapJSONSample, dump_map_json,
                        load_map_json)
@@ -7,7 +8,7 @@ from .permutation import permutation_indices, permute_points
 from .resample import pad_polylines, polyline_lengths, resample_polylines
 
 __all__ = [
-    'MAP_CLASSES', 'MapElements', 'MapPrediction', 'MapJSON',
+    'clip_polyline', 'MAP_CLASSES', 'MapElements', 'MapPrediction', 'MapJSON',
     'MapJSONError', 'MapJSONSample', 'dump_map_json', 'load_map_json',
     'permutation_indices', 'permute_points', 'pad_polylines',
     'polyline_lengths', 'resample_polylines'

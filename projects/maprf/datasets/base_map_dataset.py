@@ -1,0 +1,156 @@
+"""BaseMapDataset: the sample contract, read from an info file.
+
+Every MapRF dataset (synthetic, Argoverse 2, nuScenes, users' own) writes
+the same info file, ``infos/<split>.json``::
+
+    {"meta": {...}, "frames": [{"token": "<scene>/<frame>", "scene": ...,
+       "frame_index": 12, "timestamp": 1.2, "ego2global": 4 x 4,
+       "cams": [{"name", "image", "semantic", "instance", "width",
+                 "height", "K": 3 x 3, "cam2ego": 4 x 4}],
+       "neighbours": {"-2.0": "<scene>/<frame>" or null, "2.0": ...}}]}
+
+(paths relative to the data root), and this class serves it as the sample
+contract (see docs/data.md). The 3D GT map is never part of a sample: the
+optional ``labels3d`` come from the label set the config names (weak or
+pseudo labels, or the GT file only for the fully supervised upper bound).
+"""
+import json
+import os.path as osp
+from typing import Optional, Sequence
+
+import numpy as np
+from mmengine.dataset import BaseDataset
+
+from ..structures import MAP_CLASSES, MapElements, load_map_json
+from ..utils import read_image
+
+__all__ = ['BaseMapDataset']
+
+_FRAME_KEYS = ('token', 'scene', 'frame_index', 'timestamp', 'ego2global',
+               'cams', 'neighbours')
+_CAM_KEYS = ('name', 'image', 'semantic', 'instance', 'K', 'cam2ego')
+
+
+class BaseMapDataset(BaseDataset):
+    """Frames of an info file, served as the sample contract.
+
+    Each sample is a dict: ``token``, ``scene``, ``frame_index``,
+    ``timestamp``, ``ego2global`` (4, 4); ``cams``: per camera ``name``,
+    ``image`` ((H, W, 3) uint8 RGB, or its path with ``load_images=False``),
+    ``K`` (3, 3) and ``cam2ego`` (4, 4); ``labels2d``: per camera
+    ``semantic`` ((H, W) uint8 class id, 255 none) and ``instance`` ((H, W)
+    int32, 0 none); ``neighbours``: offset (seconds, str) -> token or None;
+    and, with a label set, ``labels3d`` (MapElements, ego frame; empty for
+    frames the set has no entry for).
+
+    Args:
+        data_root (str): the dataset folder.
+        info_file (str): the info file, relative to ``data_root``.
+        label_file (str, optional): a label set (map JSON) for
+            ``labels3d``.
+        num_points (int): points per element of ``labels3d``.
+        load_images (bool): load images and 2D labels (False: paths only).
+        pipeline (Sequence): transforms applied to each sample.
+        test_mode (bool): mmengine's test mode.
+    """
+
+    METAINFO = dict(classes=MAP_CLASSES)
+
+    def __init__(self,
+                 data_root: str,
+                 info_file: str,
+                 label_file: Optional[str] = None,
+                 num_points: int = 20,
+                 load_images: bool = True,
+                 pipeline: Sequence = (),
+                 test_mode: bool = False):
+        self.num_points = num_points
+        self.load_images = load_images
+        self.label_file = None
+        self._labels = {}
+        super().__init__(
+            ann_file=info_file,
+            data_root=data_root,
+            pipeline=list(pipeline),
+            test_mode=test_mode,
+            serialize_data=False)
+        self.set_label_file(label_file)
+        self._index = {info['token']: i for i, info in
+                       enumerate(self.data_list)}
+
+    def load_data_list(self) -> list:
+        """Reads and checks the info file; paths become absolute."""
+        try:
+            with open(self.ann_file, encoding='utf-8') as f:
+                frames = json.load(f)['frames']
+        except FileNotFoundError:
+            raise FileNotFoundError(
+                f'info file not found: {self.ann_file}') from None
+        except (json.JSONDecodeError, KeyError, TypeError) as e:
+            raise ValueError(f'{self.ann_file}: not a MapRF info file '
+                             f'({e!r}); truncated or corrupt?') from None
+        for i, frame in enumerate(frames):
+            missing = [k for k in _FRAME_KEYS if k not in frame]
+            if missing:
+                raise ValueError(
+                    f'{self.ann_file}: frame {i} '
+                    f'({frame.get("token", "no token")}) lacks {missing}')
+            for cam in frame['cams']:
+                missing = [k for k in _CAM_KEYS if k not in cam]
+                if missing:
+                    raise ValueError(
+                        f'{self.ann_file}: frame {frame["token"]}, camera '
+                        f'{cam.get("name", "?")} lacks {missing}')
+                for key in ('image', 'semantic', 'instance'):
+                    cam[key] = osp.join(self.data_root, cam[key])
+        return frames
+
+    def set_label_file(self, label_file: Optional[str]) -> None:
+        """Serves ``labels3d`` from this label set from now on (None: no
+        ``labels3d``).
+
+        Args:
+            label_file (str, optional): a map JSON label set.
+        """
+        self._labels = {} if label_file is None else load_map_json(
+            label_file).samples
+        self.label_file = label_file
+
+    def index_of(self, token: str) -> int:
+        """The index of the frame with this token."""
+        return self._index[token]
+
+    def load_sample(self, info: dict) -> dict:
+        """The sample contract of one frame (arrays loaded).
+
+        Args:
+            info (dict): a frame of the info file.
+        """
+        sample = dict(info)
+        sample['ego2global'] = np.asarray(info['ego2global'], np.float64)
+        cams, labels2d = [], []
+        for cam in info['cams']:
+            cams.append(
+                dict(name=cam['name'],
+                     image=read_image(cam['image'])
+                     if self.load_images else cam['image'],
+                     K=np.asarray(cam['K'], np.float64),
+                     cam2ego=np.asarray(cam['cam2ego'], np.float64)))
+            if self.load_images:
+                labels2d.append(
+                    dict(semantic=read_image(cam['semantic'], color=False),
+                         instance=read_image(cam['instance'],
+                                             color=False).astype(np.int32)))
+            else:
+                labels2d.append(dict(semantic=cam['semantic'],
+                                     instance=cam['instance']))
+        sample['cams'], sample['labels2d'] = cams, labels2d
+        if self.label_file is not None:
+            labels = self._labels.get(info['token'])
+            sample['labels3d'] = (MapElements.empty(self.num_points)
+                                  if labels is None else
+                                  labels.to_elements(self.num_points))
+        return sample
+
+    def prepare_data(self, idx: int):
+        return self.pipeline(self.load_sample(self.get_data_info(idx)))

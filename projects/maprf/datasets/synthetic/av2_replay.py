@@ -1,0 +1,254 @@
+"""Argoverse 2 replay: the synthetic renderer on a real log's geometry.
+
+A log's real vector map (lane markings from the lane segments' mark types,
+pedestrian crossings, drivable areas) is painted on its real ground-height
+surface and seen by its real ring cameras (or a rig from the config for
+logs without calibration) along its real poses, read with the official
+``av2`` devkit. No real images exist for the public sample logs; this gives
+real road geometry and elevation.
+
+The GT map elements here are those of the painted map: dividers are the
+lane boundaries that carry paint (connected pieces of one mark type
+merged), ped crossings the outlines of the (overlap-merged) crossing
+polygons, boundaries the outline of the drivable area. Heights come from
+the ground-height surface the images are rendered on, so the 2D labels are
+exact projections of the GT. (Issue-level note: the faithful MapTRv2
+converter for training on real AV2 data lives with the AV2 dataset
+adapter.)
+"""
+import os.path as osp
+from pathlib import Path
+from typing import List
+
+import numpy as np
+import shapely
+from scipy import ndimage
+from shapely.geometry import Polygon
+
+from .create import GENERATOR, check_settings
+from .generator import generate_split
+from .raster import paint_world
+from .rigs import CameraRig, load_rig
+from .scene import VIEW_MARGIN, WorldSettings
+from .world import MapDescription, Marking, SceneWorld, WorldElement
+
+__all__ = ['load_av2_log', 'create_replay']
+
+_MARKS = {
+    'SOLID_WHITE': ('white', 'solid'),
+    'DASHED_WHITE': ('white', 'dashed'),
+    'SOLID_YELLOW': ('yellow', 'solid'),
+    'DASHED_YELLOW': ('yellow', 'dashed'),
+    'DOUBLE_SOLID_YELLOW': ('yellow', 'double'),
+    'DOUBLE_SOLID_WHITE': ('white', 'double'),
+    'DOUBLE_DASH_YELLOW': ('yellow', 'double'),
+    'DOUBLE_DASH_WHITE': ('white', 'double'),
+    'SOLID_DASH_YELLOW': ('yellow', 'double'),
+    'DASH_SOLID_YELLOW': ('yellow', 'double'),
+    'SOLID_DASH_WHITE': ('white', 'double'),
+    'DASH_SOLID_WHITE': ('white', 'double'),
+    'SOLID_BLUE': ('white', 'solid'),
+}
+_SAMPLE_RATE = 10.0  # Hz
+
+
+def _import_av2():
+    try:
+        from av2.map.map_api import ArgoverseStaticMap
+        from av2.utils import io as av2_io
+    except ImportError as e:
+        raise ImportError(
+            'the Argoverse 2 replay needs the av2 devkit: pip install -r '
+            f'requirements/optional.txt ({e})') from None
+    return ArgoverseStaticMap, av2_io
+
+
+def _height_function(layer):
+    """Bilinear ground height z(x, y), city frame, NaN cells filled with
+    the nearest known height."""
+    array = np.asarray(layer.array, np.float64)
+    missing = np.isnan(array)
+    if missing.all():
+        raise ValueError('the ground-height raster has no valid cell')
+    if missing.any():
+        index = ndimage.distance_transform_edt(
+            missing, return_distances=False, return_indices=True)
+        array = array[tuple(index)]
+    sim2 = layer.array_Sim2_city
+
+    def height(x, y):
+        xy = np.stack([np.asarray(x, np.float64),
+                       np.asarray(y, np.float64)], -1)
+        img = sim2.transform_from(xy.reshape(-1, 2)).reshape(xy.shape)
+        return ndimage.map_coordinates(
+            array, [img[..., 1].ravel(), img[..., 0].ravel()], order=1,
+            mode='nearest').reshape(xy.shape[:-1])
+
+    return height
+
+
+def _lines(geometry):
+    return [g for g in shapely.get_parts(geometry)
+            if g.geom_type == 'LineString' and g.length > 0]
+
+
+def _map_description(avm):
+    """Areas, paint and GT polylines (class, (V, 2)) of a static map."""
+    markings, by_mark = [], {}
+    for lane in avm.vector_lane_segments.values():
+        for boundary, mark in ((lane.left_lane_boundary, lane.left_mark_type),
+                               (lane.right_lane_boundary,
+                                lane.right_mark_type)):
+            style = _MARKS.get(mark.value if hasattr(mark, 'value') else
+                               str(mark))
+            if style is None:
+                continue
+            xy = boundary.xyz[:, :2]
+            markings.append(Marking(xy, *style))
+            by_mark.setdefault(style, []).append(shapely.LineString(xy))
+    elements = []
+    for lines in by_mark.values():
+        merged = shapely.line_merge(shapely.union_all(lines))
+        elements += [(0, np.asarray(g.coords)) for g in _lines(merged)]
+    crossing_polygons = [
+        Polygon(c.polygon[:, :2]).buffer(0)
+        for c in avm.vector_pedestrian_crossings.values()
+    ]
+    crossings = []
+    for c in avm.vector_pedestrian_crossings.values():
+        edge = c.edge1.xyz[-1, :2] - c.edge1.xyz[0, :2]
+        bars = np.array([-edge[1], edge[0]]) / max(np.linalg.norm(edge),
+                                                   1e-9)
+        crossings.append((c.polygon[:4, :2], bars))
+    for polygon in shapely.get_parts(shapely.union_all(crossing_polygons)):
+        if polygon.geom_type == 'Polygon':
+            elements.append((1, np.asarray(polygon.exterior.coords)[:, :2]))
+    road = shapely.union_all([
+        Polygon(area.xyz[:, :2]).buffer(0)
+        for area in avm.vector_drivable_areas.values()
+    ])
+    for polygon in shapely.get_parts(road):
+        if polygon.geom_type == 'Polygon':
+            for ring in [polygon.exterior, *polygon.interiors]:
+                elements.append((2, np.asarray(ring.coords)))
+    sidewalk = road.buffer(3.0).difference(road)
+    return MapDescription(road, sidewalk, markings, crossings,
+                          curb_height=0.0), elements
+
+
+def _rig_of_log(log: Path, fallback: str, image_scale: float, av2_io):
+    calibration = log / 'calibration'
+    if not (calibration / 'intrinsics.feather').is_file():
+        return load_rig(fallback, image_scale)
+    intrinsics = av2_io.read_feather(calibration / 'intrinsics.feather')
+    extrinsics = av2_io.read_ego_SE3_sensor(log)
+    rings = [n for n in intrinsics['sensor_name'] if n.startswith('ring_')]
+    full = np.array([[row.width_px, row.height_px] for row in
+                     intrinsics.itertuples() if row.sensor_name in rings],
+                    float)
+    K = np.array([[[row.fx_px, 0, row.cx_px], [0, row.fy_px, row.cy_px],
+                   [0, 0, 1]] for row in intrinsics.itertuples()
+                  if row.sensor_name in rings])
+    cam2ego = np.array([extrinsics[n].transform_matrix for n in rings])
+    base = CameraRig(rings, full.astype(np.int64), K, cam2ego, 'av2-log')
+    return _scaled(base, image_scale)
+
+
+def _scaled(rig, image_scale):
+    import torch
+
+    from ...geometry import scale_intrinsics
+    sizes = np.maximum(np.round(rig.sizes * image_scale), 1).astype(np.int64)
+    ratio = sizes / rig.sizes
+    K = scale_intrinsics(torch.from_numpy(rig.K),
+                         torch.from_numpy(ratio[:, 0]),
+                         torch.from_numpy(ratio[:, 1])).numpy()
+    return CameraRig(rig.names, sizes, K, rig.cam2ego, rig.name)
+
+
+def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
+    """A replay scene of one Argoverse 2 log.
+
+    Args:
+        log_dir (str): the log folder (``map/``, ``city_SE3_egovehicle.
+            feather``, optionally ``calibration/``).
+        settings (WorldSettings): rig (for logs without calibration),
+            image scale, raster resolution.
+        seed (int): texture seed.
+
+    Returns:
+        tuple: ``world`` (SceneWorld, city frame), ``ego2global`` (T, 4, 4)
+        at 10 Hz, ``timestamps`` (T,) seconds from the log's start, and the
+        ``rig``.
+    """
+    ArgoverseStaticMap, av2_io = _import_av2()
+    log = Path(log_dir)
+    for need in ('map', 'city_SE3_egovehicle.feather'):
+        if not (log / need).exists():
+            raise FileNotFoundError(f'{log}: not an Argoverse 2 log ('
+                                    f'missing {need})')
+    try:
+        avm = ArgoverseStaticMap.from_map_dir(log / 'map', build_raster=True)
+        poses = av2_io.read_city_SE3_ego(log)
+    except Exception as e:  # the devkit raises many kinds on bad files
+        raise ValueError(f'{log}: cannot read the log with the av2 devkit '
+                         f'({type(e).__name__}: {e})') from None
+    stamps = np.array(sorted(poses))
+    wanted = np.arange(stamps[0], stamps[-1], 1e9 / _SAMPLE_RATE)
+    picked = stamps[np.unique(np.searchsorted(stamps, wanted).clip(
+        0, len(stamps) - 1))]
+    ego2global = np.array([poses[t].transform_matrix for t in picked])
+    height_fn = _height_function(avm.raster_ground_height_layer)
+    description, polylines = _map_description(avm)
+    lo = ego2global[:, :2, 3].min(0) - VIEW_MARGIN
+    hi = ego2global[:, :2, 3].max(0) + VIEW_MARGIN
+    rng = np.random.default_rng(seed)
+    raster, _ = paint_world(rng, description, height_fn,
+                            (lo[0], lo[1], hi[0], hi[1]),
+                            settings.resolution)
+    elements = []
+    for label, xy in polylines:
+        if len(xy) < 2:
+            continue
+        z = height_fn(xy[:, 0], xy[:, 1])
+        elements.append(WorldElement(len(elements) + 1, label,
+                                     np.column_stack([xy, z])))
+    appearance = dict(gain=[1.0, 1.0, 1.0], sky_horizon=[0.78, 0.82, 0.88],
+                      sky_zenith=[0.35, 0.52, 0.82], sun=[0.4, 0.3, 0.866])
+    world = SceneWorld(raster, elements, np.zeros((0, 7)), np.zeros((0, 3)),
+                       appearance)
+    rig = _rig_of_log(log, settings.rig, settings.image_scale, av2_io)
+    return world, ego2global, (picked - picked[0]) / 1e9, rig
+
+
+def create_replay(root: str, logs: List[str], val_logs: int,
+                  settings: WorldSettings) -> None:
+    """Renders Argoverse 2 logs into a MapRF dataset (one scene per log).
+
+    Args:
+        root (str): the data root.
+        logs (list[str]): log folders.
+        val_logs (int): the last ``val_logs`` logs form the val split; the
+            val split is empty if 0.
+        settings (WorldSettings): image scale, fallback rig, resolution.
+    """
+    if not 0 <= val_logs <= len(logs):
+        raise ValueError(f'--val-logs {val_logs} with {len(logs)} logs')
+    names = [f'av2-{osp.basename(osp.normpath(log))}' for log in logs]
+    meta = dict(generator=GENERATOR + '-av2-replay',
+                source='MapRF Argoverse 2 replay', logs=names,
+                settings=dict(image_scale=settings.image_scale,
+                              rig=settings.rig,
+                              resolution=settings.resolution))
+    check_settings(root, meta)
+    splits = dict(train=list(range(len(logs) - val_logs)),
+                  val=list(range(len(logs) - val_logs, len(logs))))
+    for split, index in splits.items():
+
+        def make_scene(i, index=index):
+            world, poses, stamps, rig = load_av2_log(logs[index[i]],
+                                                     settings, index[i])
+            return world, poses, stamps, index[i], rig
+
+        generate_split(root, split, [names[i] for i in index], make_scene,
+                       settings, meta)

@@ -1,0 +1,170 @@
+"""Paints a :class:`MapDescription` and a height function into the rasters
+the renderer ray-casts: surface height (curbs included) and albedo
+(asphalt, paint, zebras, curbs, sidewalk, verge), with texture noise.
+
+Drawing goes through OpenCV's polygon and polyline fills (sub-pixel
+precise), so painting is vectorized: no Python loop per cell.
+"""
+import cv2
+import numpy as np
+import shapely
+import torch
+import torch.nn.functional as F
+
+from .world import MapDescription, WorldRaster
+
+__all__ = ['paint_world']
+
+_SHIFT = 3  # OpenCV sub-pixel bits
+PAINT = dict(white=(0.86, 0.86, 0.83), yellow=(0.86, 0.66, 0.16))
+
+
+def _pixels(points, origin, resolution):
+    """World XY (..., 2) -> fixed-point raster coordinates for OpenCV."""
+    return np.round((np.asarray(points)[..., :2] - origin) / resolution *
+                    (1 << _SHIFT)).astype(np.int32)
+
+
+def _polygons(geometry):
+    return [g for g in shapely.get_parts(geometry)
+            if g.geom_type == 'Polygon' and not g.is_empty]
+
+
+def _fill(image, geometry, value, origin, resolution):
+    """Fills a shapely (multi)polygon, holes included, with ``value``."""
+    rings = []
+    for polygon in _polygons(geometry):
+        rings.append(_pixels(np.asarray(polygon.exterior.coords), origin,
+                             resolution))
+        rings += [_pixels(np.asarray(r.coords), origin, resolution)
+                  for r in polygon.interiors]
+    if rings:
+        cv2.fillPoly(image, rings, value, cv2.LINE_AA, _SHIFT)
+
+
+def _noise(rng, shape, scales, amplitudes):
+    """Multi-octave value noise (H, W) float32 around 0."""
+    out = np.zeros(shape, np.float32)
+    for scale, amplitude in zip(scales, amplitudes):
+        small = rng.normal(size=(max(shape[0] // scale, 2),
+                                 max(shape[1] // scale, 2)))
+        out += amplitude * cv2.resize(small.astype(np.float32),
+                                      (shape[1], shape[0]),
+                                      interpolation=cv2.INTER_LINEAR)
+    return out
+
+
+def _dashes(points, on=3.0, off=6.0):
+    """Dashes of a polyline: pieces of ``on`` metres every ``on + off``."""
+    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    s = np.concatenate([[0], np.cumsum(seg)])
+    starts = np.arange(0, s[-1], on + off)
+    return [
+        np.stack([np.interp(t, s, points[:, k]) for k in range(2)], axis=1)
+        for t in (np.linspace(a, min(a + on, s[-1]), 4) for a in starts)
+    ]
+
+
+def _offset(points, offset):
+    tangent = np.gradient(points, axis=0)
+    tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True),
+                          1e-9)
+    return points + offset * np.stack([-tangent[:, 1], tangent[:, 0]], 1)
+
+
+def _paint_markings(albedo, description, origin, resolution):
+    strokes = {}
+    for marking in description.markings:
+        points = marking.points[:, :2]
+        if marking.pattern == 'dashed':
+            lines = _dashes(points)
+        elif marking.pattern == 'double':
+            lines = [_offset(points, 0.15), _offset(points, -0.15)]
+        else:
+            lines = [points]
+        key = (marking.colour, marking.width)
+        strokes.setdefault(key, []).extend(
+            _pixels(line, origin, resolution) for line in lines)
+    for (colour, width), lines in strokes.items():
+        thickness = max(int(round(width / resolution)), 1)
+        cv2.polylines(albedo, lines, False, PAINT[colour], thickness,
+                      cv2.LINE_AA, _SHIFT)
+    bars = []
+    for corners, along in description.crossings:
+        across = np.array([-along[1], along[0]])
+        centre = corners.mean(axis=0)
+        depth = abs(np.dot(corners[1] - corners[0], along))
+        width = abs(np.dot(corners[3] - corners[0], across))
+        for u in np.arange(-width / 2 + 0.25, width / 2 - 0.25, 1.0):
+            a = centre + across * u
+            b = centre + across * (u + 0.5)
+            bar = np.array([a - along * depth / 2, a + along * depth / 2,
+                            b + along * depth / 2, b - along * depth / 2])
+            bars.append(_pixels(bar, origin, resolution))
+    if bars:
+        cv2.fillPoly(albedo, bars, PAINT['white'], cv2.LINE_AA, _SHIFT)
+
+
+def _smooth_grid(height_fn, origin, resolution, height, width, coarse=5):
+    """A smooth function on the raster's cells, evaluated every ``coarse``
+    cells and interpolated bilinearly in between."""
+    rows = -(-height // coarse) + 1
+    cols = -(-width // coarse) + 1
+    x = origin[0] + np.arange(cols) * coarse * resolution
+    y = origin[1] + np.arange(rows) * coarse * resolution
+    grid = torch.from_numpy(height_fn(*np.meshgrid(x, y)).astype(np.float32))
+    fine = F.interpolate(grid[None, None],
+                         size=((rows - 1) * coarse + 1,
+                               (cols - 1) * coarse + 1),
+                         mode='bilinear', align_corners=True)[0, 0]
+    return fine[:height, :width].numpy()
+
+
+def paint_world(rng: np.random.Generator, description: MapDescription,
+                height_fn, bounds, resolution: float = 0.1):
+    """Rasters of a world.
+
+    Args:
+        rng (Generator): the scene's random generator (textures, colours).
+        description (MapDescription): roads, sidewalks, paint.
+        height_fn (callable): road-level height z(x, y) (numpy arrays, world
+            frame, metres).
+        bounds (tuple): (x_min, y_min, x_max, y_max) world frame, metres.
+        resolution (float): metres per cell.
+
+    Returns:
+        tuple: the :class:`WorldRaster` (curbs raised by
+        ``description.curb_height``) and the road-level height (H, W)
+        float32 without curbs.
+    """
+    x_min, y_min, x_max, y_max = bounds
+    origin = np.array([x_min, y_min], np.float64)
+    width = int(np.ceil((x_max - x_min) / resolution)) + 1
+    height = int(np.ceil((y_max - y_min) / resolution)) + 1
+    base = _smooth_grid(height_fn, origin, resolution, height, width)
+    verge = np.array(rng.choice([(0.24, 0.33, 0.14), (0.40, 0.35, 0.26),
+                                 (0.32, 0.31, 0.22)]), np.float32)
+    albedo = np.empty((height, width, 3), np.float32)
+    albedo[:] = verge
+    mask = np.zeros((height, width), np.float32)
+    if description.sidewalk is not None:
+        _fill(albedo, description.sidewalk, (0.58, 0.57, 0.55), origin,
+              resolution)
+        _fill(mask, description.sidewalk, 1.0, origin, resolution)
+    asphalt = rng.uniform(0.17, 0.3)
+    _fill(albedo, description.road, (asphalt, asphalt, asphalt * 1.03),
+          origin, resolution)
+    if description.curb_height > 0:
+        for polygon in _polygons(description.road):
+            cv2.polylines(
+                albedo,
+                [_pixels(np.asarray(polygon.exterior.coords), origin,
+                         resolution)], True, (0.72, 0.71, 0.69),
+                max(int(round(0.2 / resolution)), 1), cv2.LINE_AA, _SHIFT)
+    _paint_markings(albedo, description, origin, resolution)
+    texture = 1.0 + _noise(rng, (height, width), (2, 12, 60),
+                           (0.06, 0.06, 0.05))
+    albedo = np.clip(albedo * texture[..., None], 0, 1)
+    surface = base + description.curb_height * np.clip(mask, 0, 1)
+    return WorldRaster(surface.astype(np.float32), albedo, origin,
+                       resolution), base.astype(np.float32)

@@ -1,0 +1,108 @@
+"""Containers of a rendered world: what the map looks like (a
+:class:`MapDescription`), its map elements, and the rasters the renderer
+ray-casts (:class:`WorldRaster`)."""
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+
+__all__ = ['Marking', 'MapDescription', 'WorldElement', 'WorldRaster',
+           'SceneWorld']
+
+
+@dataclass
+class Marking:
+    """Paint along a polyline.
+
+    Attributes:
+        points (ndarray): (V, 2) centre line of the paint, world frame, m.
+        colour (str): 'white' or 'yellow'.
+        pattern (str): 'solid', 'dashed' or 'double' (two solid lines 0.3 m
+            apart about ``points``).
+        width (float): paint width, metres.
+    """
+
+    points: np.ndarray
+    colour: str = 'white'
+    pattern: str = 'solid'
+    width: float = 0.15
+
+
+@dataclass
+class MapDescription:
+    """What to paint: areas as shapely geometries and paint, world frame.
+
+    Attributes:
+        road: shapely (Multi)Polygon, the drivable area (asphalt).
+        sidewalk: shapely (Multi)Polygon raised by the curb height, or None.
+        markings (list[Marking]): lane markings.
+        crossings (list[tuple]): zebra crossings as (polygon (4, 2) corners,
+            stripe direction (2,) unit vector: the bars run along it).
+        curb_height (float): sidewalk height above the road, metres.
+    """
+
+    road: object
+    sidewalk: object = None
+    markings: List[Marking] = field(default_factory=list)
+    crossings: list = field(default_factory=list)
+    curb_height: float = 0.15
+
+
+@dataclass
+class WorldElement:
+    """A map element of the world, before clipping to any frame's range.
+
+    Attributes:
+        instance_id (int): unique within the scene, >= 1.
+        label (int): class id (0 divider, 1 ped_crossing, 2 boundary).
+        points (ndarray): (V, 3) world frame, metres, on the road surface;
+            closed rings repeat their first point last.
+    """
+
+    instance_id: int
+    label: int
+    points: np.ndarray
+
+
+@dataclass
+class WorldRaster:
+    """Rasters of the world's surface, cell centres at
+    ``origin + (column, row) * resolution`` (x along columns, y along rows).
+
+    Attributes:
+        height (ndarray): (H, W) float32 surface height (curbs included),
+            world frame, metres.
+        albedo (ndarray): (H, W, 3) float32 surface colour in [0, 1].
+        origin (ndarray): (2,) x, y of cell (0, 0), metres.
+        resolution (float): metres per cell.
+    """
+
+    height: np.ndarray
+    albedo: np.ndarray
+    origin: np.ndarray
+    resolution: float
+
+
+@dataclass
+class SceneWorld:
+    """Everything the renderer and the label maker need for one scene.
+
+    Attributes:
+        raster (WorldRaster): the surface.
+        elements (list[WorldElement]): the map elements.
+        vehicles (ndarray): (K, 7) boxes: centre x, y, z, length, width,
+            height, yaw, world frame.
+        vehicle_colours (ndarray): (K, 3) float32 in [0, 1].
+        appearance (dict): ``gain`` (3,) exposure and white balance,
+            ``sky_horizon`` and ``sky_zenith`` (3,) colours, ``sun`` (3,)
+            unit direction towards the sun.
+        base_height (ndarray, optional): (H, W) road-level height without
+            curbs, on the raster's grid (element heights come from it).
+    """
+
+    raster: WorldRaster
+    elements: List[WorldElement]
+    vehicles: np.ndarray
+    vehicle_colours: np.ndarray
+    appearance: dict
+    base_height: Optional[np.ndarray] = None

@@ -1,0 +1,66 @@
+"""SyntheticMapDataset: the embedded default world, made on first use."""
+import os.path as osp
+from typing import Dict, Optional
+
+from mmengine.dist import barrier, get_rank, is_distributed
+from mmengine.logging import print_log
+
+from ..registry import DATASETS
+from .base_map_dataset import BaseMapDataset
+from .synthetic import (WorldSettings, check_settings, create_synthetic,
+                        synthetic_meta)
+
+__all__ = ['SyntheticMapDataset']
+
+
+@DATASETS.register_module()
+class SyntheticMapDataset(BaseMapDataset):
+    """A split of the synthetic world (sample contract of
+    :class:`BaseMapDataset`).
+
+    If ``data_root`` has no info file for the split yet, the whole dataset
+    (every split in ``scenes``) is generated there first, from ``world``,
+    ``scenes`` and ``seed`` (rank 0 of a distributed run; the others wait).
+    Generation is resumable; a data root made with other settings is an
+    error.
+
+    Args:
+        data_root (str): the dataset folder.
+        split (str): 'train', 'val' or 'test'.
+        world (dict, optional): :class:`WorldSettings` fields.
+        scenes (dict, optional): scenes per split, default train 40, val 8.
+        seed (int): the world seed.
+        label_file (str, optional): a label set for ``labels3d``.
+        num_points (int): points per element of ``labels3d``.
+        load_images (bool): load images and 2D labels.
+        pipeline (Sequence): transforms.
+        test_mode (bool): mmengine's test mode.
+    """
+
+    def __init__(self,
+                 data_root: str = 'data/synthetic',
+                 split: str = 'train',
+                 world: Optional[dict] = None,
+                 scenes: Optional[Dict[str, int]] = None,
+                 seed: int = 0,
+                 label_file: Optional[str] = None,
+                 num_points: int = 20,
+                 load_images: bool = True,
+                 pipeline=(),
+                 test_mode: bool = False):
+        scenes = dict(scenes or dict(train=40, val=8))
+        if split not in scenes:
+            raise ValueError(f'split {split!r} is not among the scenes '
+                             f'{scenes}')
+        settings = WorldSettings(**(world or {}))
+        check_settings(data_root, synthetic_meta(settings, scenes, seed))
+        info_file = osp.join('infos', f'{split}.json')
+        if not osp.exists(osp.join(data_root, info_file)):
+            if get_rank() == 0:
+                print_log(f'Generating the synthetic world in {data_root} '
+                          f'(first use): {scenes}', logger='current')
+                create_synthetic(data_root, settings, scenes, seed)
+            if is_distributed():
+                barrier()
+        super().__init__(data_root, info_file, label_file, num_points,
+                         load_images, pipeline, test_mode)

@@ -1,0 +1,102 @@
+"""One frame as a picture: the camera images with their 2D labels
+overlaid, and a bird's-eye view of the map elements (GT and, optionally,
+predictions)."""
+from typing import Optional
+
+import matplotlib
+import numpy as np
+
+from ..structures import MAP_CLASSES, MapJSONSample
+from ..utils import atomic_write
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+
+__all__ = ['CLASS_COLOURS', 'draw_frame']
+
+#: RGB colour of each class (divider, ped_crossing, boundary).
+CLASS_COLOURS = np.array([[230, 60, 40], [40, 90, 240], [40, 200, 70]],
+                         np.uint8)
+
+
+def _overlay(image, semantic, alpha=0.65):
+    out = image.astype(np.float32)
+    known = semantic < len(CLASS_COLOURS)
+    out[known] = (1 - alpha) * out[known] + alpha * CLASS_COLOURS[
+        semantic[known]]
+    return out.astype(np.uint8)
+
+
+def _draw_elements(ax, sample, style, label_prefix):
+    drawn = set()
+    for label, points in zip(sample.labels, sample.polylines):
+        name = MAP_CLASSES[label]
+        ax.plot(points[:, 1], points[:, 0], style,
+                color=CLASS_COLOURS[label] / 255, lw=1.5,
+                label=None if name in drawn else f'{label_prefix}{name}')
+        drawn.add(name)
+
+
+def _layout(cams):
+    """Camera order for two rows: forward-looking cameras left to right,
+    then the backward-looking ones (back-left, back, back-right)."""
+    azimuth = np.array([
+        np.degrees(np.arctan2(c['cam2ego'][1, 2], c['cam2ego'][0, 2]))
+        for c in cams
+    ])
+    front = [i for i in np.argsort(-azimuth) if abs(azimuth[i]) <= 90]
+    back = [i for i in np.argsort(azimuth % 360) if abs(azimuth[i]) > 90]
+    return front, back
+
+
+def draw_frame(sample: dict, gt: Optional[MapJSONSample], out_file: str,
+               prediction: Optional[MapJSONSample] = None,
+               pc_range=(-30.0, -15.0, -5.0, 30.0, 15.0, 3.0),
+               score_threshold: float = 0.3) -> None:
+    """Writes a PNG of one frame.
+
+    Args:
+        sample (dict): a sample of the contract (images and ``labels2d``
+            loaded).
+        gt (MapJSONSample, optional): the frame's GT elements, ego frame.
+        out_file (str): the PNG to write (atomically).
+        prediction (MapJSONSample, optional): predicted elements, drawn
+            dashed where their score passes ``score_threshold``.
+        pc_range (tuple): perception range drawn in the BEV, metres.
+        score_threshold (float): predictions below it are not drawn.
+    """
+    cams = sample['cams']
+    rows = [r for r in _layout(cams) if r]
+    cols = max(len(r) for r in rows)
+    fig = plt.figure(figsize=(4 * cols + 3.2, 2.6 * len(rows) + 1))
+    grid = fig.add_gridspec(len(rows), cols + 1,
+                            width_ratios=[1] * cols + [0.8])
+    for r, row in enumerate(rows):
+        for c, k in enumerate(row):
+            ax = fig.add_subplot(grid[r, c])
+            ax.imshow(_overlay(cams[k]['image'],
+                               sample['labels2d'][k]['semantic']))
+            ax.set_title(cams[k]['name'], fontsize=8)
+            ax.axis('off')
+    bev = fig.add_subplot(grid[:, cols])
+    if gt is not None:
+        _draw_elements(bev, gt, '-', 'GT ')
+    if prediction is not None:
+        keep = prediction.scores >= score_threshold
+        _draw_elements(
+            bev,
+            MapJSONSample(prediction.token, prediction.labels[keep],
+                          [p for p, k in zip(prediction.polylines, keep)
+                           if k]), '--', 'pred ')
+    bev.add_patch(plt.Rectangle((-1.0, -1.0), 2.0, 4.5, color='0.3'))
+    bev.set_xlim(pc_range[4], pc_range[1])  # y left to the left
+    bev.set_ylim(pc_range[0], pc_range[3])
+    bev.set_aspect('equal')
+    bev.set_xlabel('y (m, left)')
+    bev.set_ylabel('x (m, forward)')
+    bev.set_title(f'{sample["token"]}: BEV', fontsize=8)
+    bev.legend(fontsize=6, loc='lower right')
+    fig.tight_layout()
+    with atomic_write(out_file, 'wb') as f:
+        fig.savefig(f, format='png', dpi=110)
+    plt.close(fig)
