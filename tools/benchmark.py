@@ -2,6 +2,7 @@
 
     python tools/benchmark.py eval [--frames 6000] [--seed 0]
     python tools/benchmark.py render [--frames 100] [--seed 0]
+    python tools/benchmark.py world [--frames 30] [--seed 0]
 
 eval: Chamfer-AP evaluation (BEV and 3D) of ``--frames`` generated frames,
 each with about 30 GT elements (smooth curves and crossing rings, 20 to 60
@@ -15,7 +16,12 @@ render: the synthetic world's renderer at the default CPU resolution
 frames of one scene, timed for the rendering alone (ray casting and
 shading) and for a frame's whole production (rendering, GT clipping, 2D
 labels, JPEG and PNG encoding in memory). Scene building is reported
-apart. Commands and figures: docs/benchmarks.md.
+apart.
+
+world: how far the hilly synthetic world's GT leaves the ego ground plane:
+over ``--frames`` scenes (4 frames each, no rendering), the largest |z| of
+the GT within the perception range per frame and its z span. Commands and
+figures: docs/benchmarks.md.
 """
 import argparse
 import json
@@ -149,18 +155,50 @@ def bench_render(args):
         threads=torch.get_num_threads())
 
 
-BENCHMARKS = dict(eval=bench_eval, render=bench_render)
+def bench_world(args):
+    from projects.maprf.datasets.synthetic import WorldSettings, build_scene
+    from projects.maprf.datasets.synthetic.generator import frame_elements
+    settings = WorldSettings(terrain='hilly')
+    departure, span, slope = [], [], []
+    start = time.perf_counter()
+    for i in range(args.frames):
+        world, poses, _ = build_scene(
+            np.random.default_rng([args.seed, 0, i]), settings)
+        forward = poses[:, :3, 0]
+        slope.append(np.abs(forward[:, 2] / np.linalg.norm(
+            forward[:, :2], axis=1)).max())
+        for f in range(0, len(poses), len(poses) // 4):
+            pieces = frame_elements(world.elements, poses[f],
+                                    settings.pc_range)
+            if pieces:
+                z = np.concatenate([p[2][:, 2] for p in pieces])
+                departure.append(np.abs(z).max())
+                span.append(np.ptp(z))
+    departure, span = np.array(departure), np.array(span)
+    return dict(
+        benchmark='world',
+        scenes=args.frames,
+        frames=len(departure),
+        departure_median_m=round(float(np.median(departure)), 3),
+        departure_p90_m=round(float(np.percentile(departure, 90)), 3),
+        departure_max_m=round(float(departure.max()), 3),
+        z_span_over_1m_fraction=round(float((span > 1).mean()), 3),
+        ego_slope_max=round(float(max(slope)), 3),
+        seconds=round(time.perf_counter() - start, 1))
+
+
+BENCHMARKS = dict(eval=bench_eval, render=bench_render, world=bench_world)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('benchmark', choices=sorted(BENCHMARKS))
-    parser.add_argument('--frames', type=int, help='frames (default: eval '
-                        '6000, render 100)')
+    parser.add_argument('--frames', type=int, help='frames (scenes for '
+                        'world); default: eval 6000, render 100, world 30')
     parser.add_argument('--seed', type=int, default=0)
     args = parser.parse_args()
     if args.frames is None:
-        args.frames = 6000 if args.benchmark == 'eval' else 100
+        args.frames = dict(eval=6000, render=100, world=30)[args.benchmark]
     figures = BENCHMARKS[args.benchmark](args)
     figures.update(
         cpu_count=os.cpu_count(), machine=platform.machine(),

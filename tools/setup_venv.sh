@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Creates (or reuses) .venv in the checkout and installs MapRF into it.
 #   bash tools/setup_venv.sh           runtime (CPU build of torch)
-#   bash tools/setup_venv.sh tests     runtime and the test tools
+#   bash tools/setup_venv.sh tests     runtime, the test tools and the
+#                                      optional set (the av2 devkit, which
+#                                      the real-data tests use)
 # PYTHON picks the interpreter that makes the venv (default python3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,7 +13,7 @@ fi
 # torch first and pinned: anything unpinned would pull a CUDA build.
 reqs=(-r requirements/cpu.txt -r requirements/runtime.txt)
 if [ "${1:-}" = "tests" ]; then
-    reqs+=(-r requirements/tests.txt)
+    reqs+=(-r requirements/tests.txt -r requirements/optional.txt)
 fi
 .venv/bin/python -m pip install --quiet --disable-pip-version-check "${reqs[@]}"
 .venv/bin/python -m pip install --quiet --disable-pip-version-check \

@@ -4,12 +4,15 @@ from .map_elements import MAP_CLASSES, MapElements
 from .map_json import (MapJSON, MapJSONError, MapJSONSample, dump_map_json,
                        load_map_json)
 from .map_prediction import MapPrediction
+from .offset import offset_polyline
 from .permutation import permutation_indices, permute_points
-from .resample import pad_polylines, polyline_lengths, resample_polylines
+from .resample import (densify_polyline, pad_polylines, polyline_lengths,
+                       resample_polylines)
 
 __all__ = [
     'clip_polyline', 'MAP_CLASSES', 'MapElements', 'MapPrediction', 'MapJSON',
     'MapJSONError', 'MapJSONSample', 'dump_map_json', 'load_map_json',
     'permutation_indices', 'permute_points', 'pad_polylines',
-    'polyline_lengths', 'resample_polylines'
+    'polyline_lengths', 'resample_polylines', 'densify_polyline',
+    'offset_polyline'
 ]

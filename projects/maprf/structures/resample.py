@@ -13,7 +13,10 @@ from typing import Sequence, Union
 
 import numpy as np
 
-__all__ = ['pad_polylines', 'polyline_lengths', 'resample_polylines']
+__all__ = [
+    'pad_polylines', 'polyline_lengths', 'resample_polylines',
+    'densify_polyline'
+]
 
 PolylinesLike = Union[np.ndarray, Sequence[np.ndarray]]
 
@@ -170,3 +173,20 @@ def _resample_padded(padded, num_points):
     out *= frac[..., None]
     out += p0
     return out
+
+
+def densify_polyline(points: np.ndarray, spacing: float) -> np.ndarray:
+    """A polyline resampled at (about) ``spacing`` metres of XY arc length,
+    its ends kept.
+
+    Args:
+        points (ndarray): (V, D) polyline, D = 2 or 3, metres.
+        spacing (float): the largest gap between samples, metres.
+
+    Returns:
+        ndarray: (ceil(L / spacing) + 1, D) points, L the XY length (at
+        least 2 points).
+    """
+    length = polyline_lengths([points])[0]
+    num = max(int(np.ceil(length / spacing)) + 1, 2)
+    return resample_polylines([points], num)[0]

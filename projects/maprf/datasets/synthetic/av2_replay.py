@@ -28,7 +28,7 @@ from shapely.geometry import Polygon
 from .create import GENERATOR, check_settings
 from .generator import generate_split
 from .raster import paint_world
-from .rigs import CameraRig, load_rig
+from .rigs import CameraRig, load_rig, scale_rig
 from .scene import VIEW_MARGIN, WorldSettings
 from .world import MapDescription, Marking, SceneWorld, WorldElement
 
@@ -92,6 +92,29 @@ def _lines(geometry):
             if g.geom_type == 'LineString' and g.length > 0]
 
 
+def _parallel_overlaps(polygons, axes, max_angle=15.0):
+    """Groups of crossings to merge: those that overlap and run within
+    ``max_angle`` degrees of each other (crossings meeting at a corner of a
+    junction stay apart)."""
+    parent = list(range(len(polygons)))
+
+    def root(i):
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
+    cos = np.cos(np.deg2rad(max_angle))
+    for i in range(len(polygons)):
+        for j in range(i + 1, len(polygons)):
+            if (abs(float(np.dot(axes[i], axes[j]))) >= cos
+                    and polygons[i].intersects(polygons[j])):
+                parent[root(j)] = root(i)
+    groups = {}
+    for i in range(len(polygons)):
+        groups.setdefault(root(i), []).append(i)
+    return list(groups.values())
+
+
 def _map_description(avm):
     """Areas, paint and GT polylines (class, (V, 2)) of a static map."""
     markings, by_mark = [], {}
@@ -110,19 +133,19 @@ def _map_description(avm):
     for lines in by_mark.values():
         merged = shapely.line_merge(shapely.union_all(lines))
         elements += [(0, np.asarray(g.coords)) for g in _lines(merged)]
-    crossing_polygons = [
-        Polygon(c.polygon[:, :2]).buffer(0)
-        for c in avm.vector_pedestrian_crossings.values()
-    ]
-    crossings = []
+    crossings, polygons, axes = [], [], []
     for c in avm.vector_pedestrian_crossings.values():
         edge = c.edge1.xyz[-1, :2] - c.edge1.xyz[0, :2]
-        bars = np.array([-edge[1], edge[0]]) / max(np.linalg.norm(edge),
-                                                   1e-9)
-        crossings.append((c.polygon[:4, :2], bars))
-    for polygon in shapely.get_parts(shapely.union_all(crossing_polygons)):
-        if polygon.geom_type == 'Polygon':
-            elements.append((1, np.asarray(polygon.exterior.coords)[:, :2]))
+        edge = edge / max(np.linalg.norm(edge), 1e-9)
+        crossings.append((c.polygon[:4, :2], np.array([-edge[1], edge[0]])))
+        polygons.append(Polygon(c.polygon[:, :2]).buffer(0))
+        axes.append(edge)
+    for group in _parallel_overlaps(polygons, axes):
+        merged = shapely.union_all([polygons[i] for i in group])
+        for polygon in shapely.get_parts(merged):
+            if polygon.geom_type == 'Polygon':
+                elements.append(
+                    (1, np.asarray(polygon.exterior.coords)[:, :2]))
     road = shapely.union_all([
         Polygon(area.xyz[:, :2]).buffer(0)
         for area in avm.vector_drivable_areas.values()
@@ -151,19 +174,7 @@ def _rig_of_log(log: Path, fallback: str, image_scale: float, av2_io):
                   if row.sensor_name in rings])
     cam2ego = np.array([extrinsics[n].transform_matrix for n in rings])
     base = CameraRig(rings, full.astype(np.int64), K, cam2ego, 'av2-log')
-    return _scaled(base, image_scale)
-
-
-def _scaled(rig, image_scale):
-    import torch
-
-    from ...geometry import scale_intrinsics
-    sizes = np.maximum(np.round(rig.sizes * image_scale), 1).astype(np.int64)
-    ratio = sizes / rig.sizes
-    K = scale_intrinsics(torch.from_numpy(rig.K),
-                         torch.from_numpy(ratio[:, 0]),
-                         torch.from_numpy(ratio[:, 1])).numpy()
-    return CameraRig(rig.names, sizes, K, rig.cam2ego, rig.name)
+    return scale_rig(base, image_scale)
 
 
 def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):

@@ -16,7 +16,7 @@ import numpy as np
 import torch
 
 from ...geometry import project_points
-from ...structures import polyline_lengths, resample_polylines
+from ...structures import densify_polyline
 from .rigs import CameraRig
 
 __all__ = ['project_labels', 'NO_CLASS']
@@ -31,8 +31,7 @@ def _samples(elements, spacing):
     """Dense 3D samples of all elements: points (M, 3) and element index."""
     points, owner = [], []
     for i, (_, _, polyline) in enumerate(elements):
-        num = int(np.ceil(polyline_lengths([polyline])[0] / spacing)) + 1
-        points.append(resample_polylines([polyline], max(num, 2))[0])
+        points.append(densify_polyline(polyline, spacing))
         owner.append(np.full(len(points[-1]), i))
     return np.concatenate(points), np.concatenate(owner)
 

@@ -11,6 +11,7 @@ import shapely
 import torch
 import torch.nn.functional as F
 
+from ...structures import offset_polyline
 from .world import MapDescription, WorldRaster
 
 __all__ = ['paint_world']
@@ -65,13 +66,6 @@ def _dashes(points, on=3.0, off=6.0):
     ]
 
 
-def _offset(points, offset):
-    tangent = np.gradient(points, axis=0)
-    tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True),
-                          1e-9)
-    return points + offset * np.stack([-tangent[:, 1], tangent[:, 0]], 1)
-
-
 def _paint_markings(albedo, description, origin, resolution):
     strokes = {}
     for marking in description.markings:
@@ -79,7 +73,8 @@ def _paint_markings(albedo, description, origin, resolution):
         if marking.pattern == 'dashed':
             lines = _dashes(points)
         elif marking.pattern == 'double':
-            lines = [_offset(points, 0.15), _offset(points, -0.15)]
+            lines = [offset_polyline(points, 0.15),
+                     offset_polyline(points, -0.15)]
         else:
             lines = [points]
         key = (marking.colour, marking.width)

@@ -21,7 +21,7 @@ import torch
 
 from ...geometry import scale_intrinsics
 
-__all__ = ['CameraRig', 'load_rig', 'BUILTIN_RIGS']
+__all__ = ['CameraRig', 'load_rig', 'scale_rig', 'BUILTIN_RIGS']
 
 BUILTIN_RIGS = ('nuscenes', 'av2')
 _RIG_DIR = osp.join(osp.dirname(osp.abspath(__file__)), 'rigs')
@@ -86,9 +86,25 @@ def load_rig(rig: str, image_scale: float) -> CameraRig:
         names = [c['name'] for c in cameras]
     except (KeyError, TypeError, ValueError) as e:
         raise ValueError(f'{path}: not a camera rig ({e!r})') from None
-    sizes = np.maximum(np.round(full * image_scale), 1).astype(np.int64)
-    ratio = sizes / full
+    return scale_rig(
+        CameraRig(names, full.astype(np.int64), K, cam2ego,
+                  spec.get('name', rig)), image_scale)
+
+
+def scale_rig(rig: CameraRig, image_scale: float) -> CameraRig:
+    """The rig for images resized by ``image_scale``.
+
+    Args:
+        rig (CameraRig): a rig (usually at full resolution).
+        image_scale (float): size factor; sizes are rounded and K follows
+            the exact ratio of the rounded size.
+
+    Returns:
+        CameraRig
+    """
+    sizes = np.maximum(np.round(rig.sizes * image_scale), 1).astype(np.int64)
+    ratio = sizes / rig.sizes
     K = scale_intrinsics(
-        torch.from_numpy(K), torch.from_numpy(ratio[:, 0]),
+        torch.from_numpy(rig.K), torch.from_numpy(ratio[:, 0]),
         torch.from_numpy(ratio[:, 1])).numpy()
-    return CameraRig(names, sizes, K, cam2ego, spec.get('name', rig))
+    return CameraRig(rig.names, sizes, K, rig.cam2ego, rig.name)

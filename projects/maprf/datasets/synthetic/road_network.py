@@ -16,6 +16,7 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon, box
 
+from ...structures import densify_polyline, offset_polyline
 from .world import MapDescription, Marking
 
 __all__ = ['Lane', 'RoadLayout', 'random_layout']
@@ -52,10 +53,13 @@ class RoadLayout:
         description (MapDescription): what to paint.
         elements (list[tuple[int, ndarray]]): map elements as (class id,
             (V, 2) polyline; rings closed), vertices every ~1 m.
-        lanes (list[Lane]): lane centre lines, for the ego and vehicles.
+        lanes (list[Lane]): the main road's lane centre lines, for the ego
+            and vehicles.
         junction (ndarray, optional): (2,) where the side road meets the
             main road, or None.
         curbs (bool): boundaries are raised curbs (else road edges).
+        side_lanes (list[Lane]): the side road's lanes (empty without a
+            junction).
     """
 
     description: MapDescription
@@ -85,20 +89,9 @@ def _centreline(rng, anchor, heading, length, straight, at=0.0):
     return xy - xy[int(at / step)] + anchor
 
 
-def _offset(points, offset):
-    """A dense polyline (V, 2) moved sideways by ``offset`` metres (positive
-    to the left)."""
-    tangent = np.gradient(points, axis=0)
-    tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
-    return points + offset * np.stack([-tangent[:, 1], tangent[:, 0]], 1)
-
-
 def _densify(line, spacing=VERTEX_SPACING):
-    """(V, 2) vertices every ``spacing`` metres along a shapely line."""
-    num = max(int(np.ceil(line.length / spacing)) + 1, 2)
-    return shapely.get_coordinates(
-        shapely.line_interpolate_point(line, np.linspace(0, line.length,
-                                                         num)))
+    """(V, 2) vertices every ~``spacing`` metres along a shapely line."""
+    return densify_polyline(np.asarray(line.coords), spacing)
 
 
 def _lines(geometry):
@@ -154,7 +147,8 @@ def _lane_markings(road, cut):
             colour, pattern = 'yellow', 'double' if road.lanes > 2 else 'solid'
         else:
             colour, pattern = 'white', 'dashed'
-        line = LineString(_offset(np.asarray(road.line.coords), offset))
+        centre = np.asarray(road.line.coords)
+        line = LineString(offset_polyline(centre, offset))
         for piece in _lines(line.difference(cut)):
             if piece.length < 5.0:
                 continue
@@ -169,7 +163,7 @@ def _lanes(road, road_index):
     right = road.lanes // 2 if road.two_way else road.lanes
     for k in range(road.lanes):
         offset = -road.width / 2 + (k + 0.5) * road.lane_width
-        line = _offset(np.asarray(road.line.coords), offset)
+        line = offset_polyline(np.asarray(road.line.coords), offset)
         forward = k < right
         lanes.append(
             Lane(line if forward else line[::-1], road_index, k, forward))

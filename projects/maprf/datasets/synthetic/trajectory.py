@@ -3,6 +3,7 @@ varying speed, sometimes changing lanes or turning at the junction; poses
 follow the road surface (pitch and roll from the wheel contact points)."""
 import numpy as np
 
+from ...structures import densify_polyline
 from .road_network import RoadLayout
 
 __all__ = ['random_path', 'poses_along']
@@ -12,12 +13,8 @@ TRACK = 1.6  # left to right wheels, metres
 
 
 def _resample(points, spacing=0.25):
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    keep = np.concatenate([[True], seg > 1e-6])
-    points = points[keep]
-    s = np.concatenate([[0], np.cumsum(seg[keep[1:]])])
-    t = np.arange(0, s[-1], spacing)
-    return np.stack([np.interp(t, s, points[:, k]) for k in range(2)], 1)
+    """A dense XY path every ~``spacing`` metres."""
+    return densify_polyline(points, spacing)
 
 
 def _station(points, point):

@@ -1,0 +1,34 @@
+# The embedded synthetic world (hilly roads, nuScenes-like 6-camera rig at
+# 112 x 63). Generated in data_root on first use; see docs/data.md.
+data_root = 'data/synthetic'
+dataset_type = 'SyntheticMapDataset'
+world = dict(
+    terrain='hilly', rig='nuscenes', image_scale=0.07, frames=40, fps=10.0)
+scenes = dict(train=40, val=8)
+
+train_dataloader = dict(
+    batch_size=4,
+    num_workers=0,
+    sampler=dict(type='DefaultSampler', shuffle=True),
+    dataset=dict(
+        type=dataset_type,
+        data_root=data_root,
+        split='train',
+        world=world,
+        scenes=scenes))
+val_dataloader = dict(
+    batch_size=4,
+    num_workers=0,
+    sampler=dict(type='DefaultSampler', shuffle=False),
+    dataset=dict(
+        type=dataset_type,
+        data_root=data_root,
+        split='val',
+        world=world,
+        scenes=scenes,
+        test_mode=True))
+test_dataloader = val_dataloader
+
+val_evaluator = dict(
+    type='ChamferAPMetric', gt_file=data_root + '/gt/val.json', dims=(2, 3))
+test_evaluator = val_evaluator
