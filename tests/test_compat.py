@@ -1,5 +1,5 @@
 """Checkpoint safety and CPU distributed fixes (projects/maprf/compat.py)."""
-import os
+import socket
 
 import pytest
 import torch
@@ -75,7 +75,10 @@ def test_init_dist_uses_gloo_without_cuda(monkeypatch):
     monkeypatch.setenv('LOCAL_RANK', '0')
     monkeypatch.setenv('WORLD_SIZE', '1')
     monkeypatch.setenv('MASTER_ADDR', '127.0.0.1')
-    monkeypatch.setenv('MASTER_PORT', str(29400 + os.getpid() % 500))
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        port = s.getsockname()[1]
+    monkeypatch.setenv('MASTER_PORT', str(port))
     init_dist('pytorch', backend='nccl')
     try:
         assert torch_dist.get_backend() == 'gloo'

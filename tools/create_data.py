@@ -27,7 +27,7 @@ def parse_args(argv=None):
     syn.add_argument('--val-scenes', type=int, default=8,
                      help='validation scenes')
     syn.add_argument('--frames', type=int, default=40,
-                     help='frames per scene (>= 20)')
+                     help='frames per scene (20 to 100)')
     syn.add_argument('--seed', type=int, default=0)
     syn.add_argument('--terrain', choices=['hilly', 'flat', 'mixed'],
                      default='hilly')
@@ -42,13 +42,11 @@ def parse_args(argv=None):
                         help='an Argoverse 2 log folder (repeatable)')
     replay.add_argument('--out', required=True, help='data root to write')
     replay.add_argument('--val-logs', type=int, default=0,
-                        help='the last K logs form the val split (default: '
-                        'the only log, or none)')
+                        help='the last K logs form the val split (default '
+                        '0: the val split is empty)')
     replay.add_argument('--rig', default='av2',
                         help='rig of logs without calibration')
     replay.add_argument('--image-scale', type=float, default=0.055)
-    replay.add_argument('--frames', type=int, default=40,
-                        help='frames per replayed scene (>= 20)')
     return parser.parse_args(argv)
 
 
@@ -69,8 +67,7 @@ def main(argv=None):
         try:
             create_replay(args.out, args.log, args.val_logs,
                           WorldSettings(rig=args.rig,
-                                        image_scale=args.image_scale,
-                                        frames=args.frames))
+                                        image_scale=args.image_scale))
         except (ValueError, FileNotFoundError, ImportError) as e:
             sys.exit(f'error: {e}')
     print(f'done: {args.out}')

@@ -9,7 +9,10 @@ from .registry import SCOPE
 
 compat.apply_patches()
 
-from . import datasets, evaluation, geometry, models, structures  # noqa: E402
+from . import (datasets, evaluation, geometry, models,  # noqa: E402
+               structures, visualization)
 
-__all__ = ['SCOPE', 'compat', 'datasets', 'evaluation', 'geometry', 'models',
-           'structures']
+__all__ = [
+    'SCOPE', 'compat', 'datasets', 'evaluation', 'geometry', 'models',
+    'structures', 'visualization'
+]

@@ -31,6 +31,6 @@ def test_create_synthetic_and_draw_a_frame(repo_root, tmp_path):
 def test_errors_are_reported(repo_root, tmp_path):
     proc = tool(repo_root, 'create_data.py', 'synthetic', '--out',
                 str(tmp_path / 'x'), '--frames', '10')
-    assert proc.returncode != 0 and 'at least 20 frames' in proc.stderr
+    assert proc.returncode != 0 and '20 to 100 frames' in proc.stderr
     proc = tool(repo_root, 'visualize.py', str(tmp_path / 'nothing'))
     assert proc.returncode != 0 and 'info file not found' in proc.stderr

@@ -4,6 +4,7 @@ import glob
 import os
 import os.path as osp
 import re
+import socket
 import subprocess
 import sys
 
@@ -60,9 +61,15 @@ def test_train_resume_and_test(repo_root, tmp_path):
     assert len(load_map_json(preds).samples) == 64
 
 
+def free_port():
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
 def test_two_process_cpu_training_and_resume(repo_root, tmp_path):
     work = str(tmp_path / 'work')
-    env_args = ['env', f'PORT={29600 + os.getpid() % 300}']
+    env_args = ['env', f'PORT={free_port()}']
     out = run(repo_root, tmp_path, *env_args, 'bash',
               osp.join(repo_root, 'tools/dist_train.sh'),
               osp.join(repo_root, CONFIG), '2', '--work-dir', work)

@@ -49,7 +49,8 @@ class BaseMapDataset(BaseDataset):
         label_file (str, optional): a label set (map JSON) for
             ``labels3d``.
         num_points (int): points per element of ``labels3d``.
-        load_images (bool): load images and 2D labels (False: paths only).
+        load_images (bool): load the images (False: their paths).
+        load_labels2d (bool): load the 2D labels (False: their paths).
         pipeline (Sequence): transforms applied to each sample.
         test_mode (bool): mmengine's test mode.
     """
@@ -62,10 +63,12 @@ class BaseMapDataset(BaseDataset):
                  label_file: Optional[str] = None,
                  num_points: int = 20,
                  load_images: bool = True,
+                 load_labels2d: bool = True,
                  pipeline: Sequence = (),
                  test_mode: bool = False):
         self.num_points = num_points
         self.load_images = load_images
+        self.load_labels2d = load_labels2d
         self.label_file = None
         self._labels = {}
         super().__init__(
@@ -136,7 +139,7 @@ class BaseMapDataset(BaseDataset):
                      if self.load_images else cam['image'],
                      K=np.asarray(cam['K'], np.float64),
                      cam2ego=np.asarray(cam['cam2ego'], np.float64)))
-            if self.load_images:
+            if self.load_labels2d:
                 labels2d.append(
                     dict(semantic=read_image(cam['semantic'], color=False),
                          instance=read_image(cam['instance'],

@@ -32,7 +32,8 @@ class SyntheticMapDataset(BaseMapDataset):
         seed (int): the world seed.
         label_file (str, optional): a label set for ``labels3d``.
         num_points (int): points per element of ``labels3d``.
-        load_images (bool): load images and 2D labels.
+        load_images (bool): load the images.
+        load_labels2d (bool): load the 2D labels.
         pipeline (Sequence): transforms.
         test_mode (bool): mmengine's test mode.
     """
@@ -46,6 +47,7 @@ class SyntheticMapDataset(BaseMapDataset):
                  label_file: Optional[str] = None,
                  num_points: int = 20,
                  load_images: bool = True,
+                 load_labels2d: bool = True,
                  pipeline=(),
                  test_mode: bool = False):
         scenes = dict(scenes or dict(train=40, val=8))
@@ -63,4 +65,4 @@ class SyntheticMapDataset(BaseMapDataset):
             if is_distributed():
                 barrier()
         super().__init__(data_root, info_file, label_file, num_points,
-                         load_images, pipeline, test_mode)
+                         load_images, load_labels2d, pipeline, test_mode)

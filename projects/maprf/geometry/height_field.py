@@ -85,6 +85,24 @@ class HeightField:
         dtype = torch.promote_types(grid.dtype, self.heights.dtype)
         return z.reshape(grid.shape[:-1]).to(dtype)
 
+    def sample_layers(self, layers: torch.Tensor,
+                      xy: torch.Tensor) -> torch.Tensor:
+        """Bilinear values of other rasters on this field's grid (colours,
+        normals, ...), clamped to the border.
+
+        Args:
+            layers (Tensor): (C, H, W) rasters with the heights' shape.
+            xy (Tensor): (N, 2) points x, y in the field's frame, metres.
+
+        Returns:
+            Tensor: (N, C) values, dtype of ``layers``.
+        """
+        grid = self._grid(xy.to(layers.dtype)).to(layers.dtype)
+        out = F.grid_sample(layers[None], grid.reshape(1, 1, -1, 2),
+                            mode='bilinear', padding_mode='border',
+                            align_corners=True)
+        return out[0, :, 0].T
+
     @staticmethod
     def _inside(grid):
         """(..., 2) grid coordinates -> (...) bool, within the extent."""

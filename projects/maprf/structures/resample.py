@@ -176,17 +176,26 @@ def _resample_padded(padded, num_points):
 
 
 def densify_polyline(points: np.ndarray, spacing: float) -> np.ndarray:
-    """A polyline resampled at (about) ``spacing`` metres of XY arc length,
-    its ends kept.
+    """Inserts points along each segment so that consecutive points are at
+    most ``spacing`` apart (XY); the original vertices (corners) are kept
+    and z is interpolated. Segments of zero XY length are dropped.
 
     Args:
         points (ndarray): (V, D) polyline, D = 2 or 3, metres.
-        spacing (float): the largest gap between samples, metres.
+        spacing (float): the largest gap, metres.
 
     Returns:
-        ndarray: (ceil(L / spacing) + 1, D) points, L the XY length (at
-        least 2 points).
+        ndarray: (V', D) float64 points, V' >= 2.
     """
-    length = polyline_lengths([points])[0]
-    num = max(int(np.ceil(length / spacing)) + 1, 2)
-    return resample_polylines([points], num)[0]
+    points = np.asarray(points, dtype=np.float64)
+    seg = _segment_xy_lengths(points[None])[0]
+    keep = np.concatenate([[True], seg > 0])
+    points, seg = points[keep], seg[seg > 0]
+    if len(points) < 2:
+        return np.repeat(points[:1], 2, axis=0)
+    pieces = np.maximum(np.ceil(seg / spacing).astype(np.int64), 1)
+    index = np.repeat(np.arange(len(seg)), pieces)
+    start = np.repeat(np.cumsum(pieces) - pieces, pieces)
+    frac = ((np.arange(len(index)) - start) / pieces[index])[:, None]
+    inner = points[index] + (points[index + 1] - points[index]) * frac
+    return np.concatenate([inner, points[-1:]])

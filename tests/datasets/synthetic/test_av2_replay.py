@@ -51,6 +51,27 @@ def test_real_log_geometry(replay):
     assert osp.isfile(osp.join(replay, 'gt', 'val.json'))
 
 
+def test_zebras_are_painted():
+    import shapely
+    world, _, _, _ = load_av2_log(LOG, SETTINGS)
+    raster = world.raster
+    rows, cols = np.mgrid[0:raster.height.shape[0]:4,
+                          0:raster.height.shape[1]:4]
+    xy = raster.origin + np.stack([cols, rows], -1) * raster.resolution
+    bright = raster.albedo[rows, cols].mean(-1) > 0.6
+    checked = 0
+    for element in world.elements:
+        if element.label != 1:
+            continue
+        inside = shapely.contains_xy(shapely.Polygon(element.points[:, :2]),
+                                     xy[..., 0], xy[..., 1])
+        if inside.sum() < 20:  # outside the rendered area
+            continue
+        assert bright[inside].mean() > 0.3  # white bars, not bare asphalt
+        checked += 1
+    assert checked >= 4
+
+
 def test_broken_logs_are_named(tmp_path):
     broken = str(tmp_path / 'log')
     shutil.copytree(LOG, broken)

@@ -95,5 +95,17 @@ def test_other_settings_are_refused(tmp_path):
     with pytest.raises(ValueError, match='other world settings'):
         make(tmp_path, dict(train=1, val=1),
              WorldSettings(image_scale=0.03, frames=20, terrain='flat'))
-    with pytest.raises(ValueError, match='at least 20 frames'):
+    with pytest.raises(ValueError, match='20 to 100 frames'):
         WorldSettings(frames=10)
+
+
+def test_regenerating_after_the_gt_was_deleted(tmp_path):
+    import shutil
+    make(tmp_path, dict(train=1, val=1))
+    before = open(tmp_path / 'infos/train.json').read()
+    shutil.rmtree(tmp_path / 'gt')
+    make(tmp_path, dict(train=1, val=1))
+    assert open(tmp_path / 'infos/train.json').read() == before
+    assert osp.isfile(tmp_path / 'gt/train.json')
+    assert not [n for n in os.listdir(tmp_path / 'train')
+                if n.startswith('.')]

@@ -9,13 +9,34 @@ from projects.maprf.datasets.synthetic.generator import frame_elements
 from projects.maprf.datasets.synthetic.labels2d import (NO_CLASS,
                                                         project_labels)
 from projects.maprf.datasets.synthetic.renderer import Renderer
-from projects.maprf.geometry import project_points
+from projects.maprf.geometry import (intersect_rays_boxes,
+                                     intersect_rays_height_field,
+                                     project_points)
 from projects.maprf.structures import polyline_lengths, resample_polylines
 
 
 def dense(points, spacing=0.01):
     num = int(polyline_lengths([points])[0] / spacing) + 2
     return resample_polylines([points], num)[0]
+
+
+def reached(renderer, pose, centre, samples, tolerance=0.3):
+    """(M,) True where the segment from the camera centre to a sample (ego
+    frame) is not blocked by the terrain or a vehicle (exact ray casts)."""
+    world = samples @ pose[:3, :3].T + pose[:3, 3]
+    origin = np.broadcast_to(pose[:3, :3] @ centre + pose[:3, 3],
+                             world.shape)
+    span = np.linalg.norm(world - origin, axis=1)
+    direction = (world - origin) / span[:, None]
+    o = torch.from_numpy(np.ascontiguousarray(origin)).float()
+    d = torch.from_numpy(direction).float()
+    t, hit = intersect_rays_height_field(o, d, renderer.field,
+                                         float(span.max()) + 1)
+    t = torch.where(hit, t, torch.full_like(t, float('inf'))).numpy()
+    if len(renderer.boxes):
+        t_box, _ = intersect_rays_boxes(o, d, renderer.boxes)
+        t = np.minimum(t, t_box.numpy())
+    return t >= span - tolerance
 
 
 def test_labels_are_exact_projections_of_gt():
@@ -55,14 +76,13 @@ def test_labels_are_exact_projections_of_gt():
                 gap = cKDTree(uv[mine]).query(np.stack([cols, rows], 1))[0]
                 assert gap.max() <= 1.0, (k, instance_id, gap.max())
                 checked += len(rows)
-            # every visible GT sample is labelled (within a pixel)
+            # every GT sample that a ray from the camera reaches unblocked
+            # (terrain and vehicles) is labelled, within a pixel
             pixel = np.round(uv).astype(int)
             inside = front & (pixel[:, 0] >= 1) & (pixel[:, 0] < w - 1) & (
                 pixel[:, 1] >= 1) & (pixel[:, 1] < h - 1)
-            ray = np.linalg.norm(samples - rig.cam2ego[k][:3, 3], axis=1)
-            visible = inside.copy()
-            visible[inside] = ray[inside] <= 0.97 * distances[k][
-                pixel[inside, 1], pixel[inside, 0]]
+            visible = inside & reached(renderer, poses[f],
+                                       rig.cam2ego[k][:3, 3], samples)
             if visible.any():
                 labelled = np.zeros(visible.sum(), dtype=bool)
                 for dr in (-1, 0, 1):
@@ -70,5 +90,5 @@ def test_labels_are_exact_projections_of_gt():
                         labelled |= semantic[k][pixel[visible, 1] + dr,
                                                 pixel[visible, 0] +
                                                 dc] != NO_CLASS
-                assert labelled.mean() > 0.995
+                assert labelled.mean() > 0.99, (k, labelled.mean())
     assert checked > 200

@@ -37,3 +37,7 @@ def test_rig_file_errors(tmp_path):
     bad.write_text(json.dumps(dict(cameras=[dict(name='a')])))
     with pytest.raises(ValueError, match='not a camera rig'):
         load_rig(str(bad), 0.1)
+    bad.write_text('{"cameras": [')
+    with pytest.raises(ValueError, match='not a camera rig') as info:
+        load_rig(str(bad), 0.1)
+    assert str(bad) in str(info.value)

@@ -29,6 +29,7 @@ from .create import GENERATOR, check_settings
 from .generator import generate_split
 from .raster import paint_world
 from .rigs import CameraRig, load_rig, scale_rig
+from .road_network import line_parts
 from .scene import VIEW_MARGIN, WorldSettings
 from .world import MapDescription, Marking, SceneWorld, WorldElement
 
@@ -87,11 +88,6 @@ def _height_function(layer):
     return height
 
 
-def _lines(geometry):
-    return [g for g in shapely.get_parts(geometry)
-            if g.geom_type == 'LineString' and g.length > 0]
-
-
 def _parallel_overlaps(polygons, axes, max_angle=15.0):
     """Groups of crossings to merge: those that overlap and run within
     ``max_angle`` degrees of each other (crossings meeting at a corner of a
@@ -132,7 +128,7 @@ def _map_description(avm):
     elements = []
     for lines in by_mark.values():
         merged = shapely.line_merge(shapely.union_all(lines))
-        elements += [(0, np.asarray(g.coords)) for g in _lines(merged)]
+        elements += [(0, np.asarray(g.coords)) for g in line_parts(merged)]
     crossings, polygons, axes = [], [], []
     for c in avm.vector_pedestrian_crossings.values():
         edge = c.edge1.xyz[-1, :2] - c.edge1.xyz[0, :2]
@@ -209,14 +205,16 @@ def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
     picked = stamps[np.unique(np.searchsorted(stamps, wanted).clip(
         0, len(stamps) - 1))]
     ego2global = np.array([poses[t].transform_matrix for t in picked])
-    height_fn = _height_function(avm.raster_ground_height_layer)
+    try:
+        height_fn = _height_function(avm.raster_ground_height_layer)
+    except ValueError as e:
+        raise ValueError(f'{log}/map: {e}') from None
     description, polylines = _map_description(avm)
     lo = ego2global[:, :2, 3].min(0) - VIEW_MARGIN
     hi = ego2global[:, :2, 3].max(0) + VIEW_MARGIN
     rng = np.random.default_rng(seed)
-    raster, _ = paint_world(rng, description, height_fn,
-                            (lo[0], lo[1], hi[0], hi[1]),
-                            settings.resolution)
+    raster = paint_world(rng, description, height_fn,
+                         (lo[0], lo[1], hi[0], hi[1]), settings.resolution)
     elements = []
     for label, xy in polylines:
         if len(xy) < 2:

@@ -21,8 +21,12 @@ def check_settings(root: str, meta: dict) -> None:
     path = osp.join(root, 'meta.json')
     if not osp.exists(path):
         return
-    with open(path, encoding='utf-8') as f:
-        existing = json.load(f)
+    try:
+        with open(path, encoding='utf-8') as f:
+            existing = json.load(f)
+    except json.JSONDecodeError as e:
+        raise ValueError(f'{path}: not valid JSON ({e}); a truncated file? '
+                         'Delete the data root to start over') from None
     meta = json.loads(json.dumps(meta))  # tuples as JSON stores them
     keys = [k for k in ('generator', 'settings', 'seed', 'scenes', 'logs')
             if k in meta]

@@ -71,7 +71,8 @@ def _write_png(path, array):
 
 def _neighbours(timestamps, offsets):
     """Per frame and offset, the frame nearest to t + offset within the
-    scene on that side (at least half the offset away), or None."""
+    scene on that side (at least a quarter of the offset away), or
+    None."""
     out = []
     for t in timestamps:
         row = {}
@@ -106,7 +107,12 @@ def write_scene(root: str, split: str, scene: str, world, rig: CameraRig,
     """
     final = osp.join(root, split, scene)
     partial = osp.join(root, split, f'.{scene}.partial')
-    shutil.rmtree(partial, ignore_errors=True)
+    trash = osp.join(root, split, f'.{scene}.old')
+    for leftover in (partial, trash):
+        shutil.rmtree(leftover, ignore_errors=True)
+    if max((e.instance_id for e in world.elements), default=0) >= 2**16:
+        raise ValueError(f'scene {scene}: more than 65535 map elements; '
+                         'instance masks are 16-bit PNGs')
     renderer = Renderer(world, rig)
     neighbours = _neighbours(timestamps, settings.neighbour_offsets)
     frames, gt = [], []
@@ -149,8 +155,12 @@ def write_scene(root: str, split: str, scene: str, world, rig: CameraRig,
         meta=dict(source=f'synthetic scene {scene}'), with_scores=False)
     dump_json_atomic(dict(scene=scene, frames=frames),
                      osp.join(partial, 'frames.json'))
-    shutil.rmtree(final, ignore_errors=True)
+    # Swap in the new scene: an old one is renamed away first, so no crash
+    # leaves a half-deleted scene under the final name.
+    if osp.exists(final):
+        os.replace(final, trash)
     os.replace(partial, final)
+    shutil.rmtree(trash, ignore_errors=True)
 
 
 def _scene_done(root, split, scene):

@@ -4,8 +4,9 @@ instance mask (the element's scene-wide id, 0 = none).
 
 Each element is sampled every few centimetres in 3D; a sample is drawn
 where it lies in front of the camera and is not hidden (by a crest or a
-vehicle) according to the rendered distance map; consecutive visible
-samples are joined by lines of the configured width. Parts behind the
+vehicle): no farther than the farthest surface the renderer sees in the
+3 x 3 pixels around it (plus 3 % and 0.2 m); consecutive visible samples
+are joined by lines of the configured width. Parts behind the
 camera or outside the image are clipped away; the rest of the element
 stays.
 """
@@ -14,6 +15,7 @@ from typing import List, Sequence
 import cv2
 import numpy as np
 import torch
+from scipy import ndimage
 
 from ...geometry import project_points
 from ...structures import densify_polyline
@@ -60,6 +62,7 @@ def project_labels(elements: Sequence[tuple], rig: CameraRig,
         points, owner = _samples(elements, spacing)
         ids = np.array([e[0] for e in elements])
         classes = np.array([e[1] for e in elements])
+        starts = np.searchsorted(owner, np.arange(len(elements) + 1))
     for k in range(len(rig)):
         w, h = (int(v) for v in rig.sizes[k])
         sem = np.full((h, w), NO_CLASS, np.uint8)
@@ -78,16 +81,20 @@ def project_labels(elements: Sequence[tuple], rig: CameraRig,
         inside = ((depth > 0.1) & (pixel[:, 0] >= 0) & (pixel[:, 0] < w) &
                   (pixel[:, 1] >= 0) & (pixel[:, 1] < h))
         seen = np.zeros(len(points), dtype=bool)
-        surface = distances[k][pixel[inside, 1], pixel[inside, 0]]
+        # the farthest surface around the sample's pixel: at grazing angles
+        # a pixel's centre can see ground metres nearer than the sample
+        farthest = ndimage.maximum_filter(distances[k], size=3,
+                                          mode='nearest')
+        surface = farthest[pixel[inside, 1], pixel[inside, 0]]
         seen[inside] = ray_length[inside] <= surface * 1.03 + 0.2
         fixed = np.round(np.nan_to_num(uv, posinf=0, neginf=0).clip(
             -1e6, 1e6) * (1 << _SHIFT)).astype(np.int32)
         for label in _ORDER:
             for e in np.flatnonzero(classes == label):
-                visible = seen & (owner == e)
-                if not visible.any():
+                index = starts[e] + np.flatnonzero(
+                    seen[starts[e]:starts[e + 1]])
+                if not len(index):
                     continue
-                index = np.flatnonzero(visible)
                 runs = np.split(index, np.flatnonzero(np.diff(index) > 1) + 1)
                 lines = [fixed[r] for r in runs]
                 cv2.polylines(sem, lines, False, int(label), width,

@@ -2,8 +2,9 @@
 the renderer ray-casts: surface height (curbs included) and albedo
 (asphalt, paint, zebras, curbs, sidewalk, verge), with texture noise.
 
-Drawing goes through OpenCV's polygon and polyline fills (sub-pixel
-precise), so painting is vectorized: no Python loop per cell.
+Drawing goes through OpenCV's anti-aliased polygon and polyline fills
+(sub-pixel precise, on uint8 canvases), so painting is vectorized: no
+Python loop per cell.
 """
 import cv2
 import numpy as np
@@ -31,8 +32,14 @@ def _polygons(geometry):
             if g.geom_type == 'Polygon' and not g.is_empty]
 
 
+def _colour(value):
+    """A colour (or grey level) in [0, 1] as the uint8 canvas needs it."""
+    return tuple(int(round(255 * v)) for v in np.atleast_1d(value))
+
+
 def _fill(image, geometry, value, origin, resolution):
-    """Fills a shapely (multi)polygon, holes included, with ``value``."""
+    """Fills a shapely (multi)polygon, holes included, with ``value`` in
+    [0, 1], anti-aliased (the canvas is uint8)."""
     rings = []
     for polygon in _polygons(geometry):
         rings.append(_pixels(np.asarray(polygon.exterior.coords), origin,
@@ -40,7 +47,7 @@ def _fill(image, geometry, value, origin, resolution):
         rings += [_pixels(np.asarray(r.coords), origin, resolution)
                   for r in polygon.interiors]
     if rings:
-        cv2.fillPoly(image, rings, value, cv2.LINE_AA, _SHIFT)
+        cv2.fillPoly(image, rings, _colour(value), cv2.LINE_AA, _SHIFT)
 
 
 def _noise(rng, shape, scales, amplitudes):
@@ -82,14 +89,14 @@ def _paint_markings(albedo, description, origin, resolution):
             _pixels(line, origin, resolution) for line in lines)
     for (colour, width), lines in strokes.items():
         thickness = max(int(round(width / resolution)), 1)
-        cv2.polylines(albedo, lines, False, PAINT[colour], thickness,
-                      cv2.LINE_AA, _SHIFT)
+        cv2.polylines(albedo, lines, False, _colour(PAINT[colour]),
+                      thickness, cv2.LINE_AA, _SHIFT)
     bars = []
     for corners, along in description.crossings:
         across = np.array([-along[1], along[0]])
         centre = corners.mean(axis=0)
-        depth = abs(np.dot(corners[1] - corners[0], along))
-        width = abs(np.dot(corners[3] - corners[0], across))
+        depth = np.ptp(corners @ along)
+        width = np.ptp(corners @ across)
         for u in np.arange(-width / 2 + 0.25, width / 2 - 0.25, 1.0):
             a = centre + across * u
             b = centre + across * (u + 0.5)
@@ -97,7 +104,8 @@ def _paint_markings(albedo, description, origin, resolution):
                             b + along * depth / 2, b - along * depth / 2])
             bars.append(_pixels(bar, origin, resolution))
     if bars:
-        cv2.fillPoly(albedo, bars, PAINT['white'], cv2.LINE_AA, _SHIFT)
+        cv2.fillPoly(albedo, bars, _colour(PAINT['white']), cv2.LINE_AA,
+                     _SHIFT)
 
 
 def _smooth_grid(height_fn, origin, resolution, height, width, coarse=5):
@@ -128,9 +136,7 @@ def paint_world(rng: np.random.Generator, description: MapDescription,
         resolution (float): metres per cell.
 
     Returns:
-        tuple: the :class:`WorldRaster` (curbs raised by
-        ``description.curb_height``) and the road-level height (H, W)
-        float32 without curbs.
+        WorldRaster: curbs raised by ``description.curb_height``.
     """
     x_min, y_min, x_max, y_max = bounds
     origin = np.array([x_min, y_min], np.float64)
@@ -139,9 +145,9 @@ def paint_world(rng: np.random.Generator, description: MapDescription,
     base = _smooth_grid(height_fn, origin, resolution, height, width)
     verge = np.array(rng.choice([(0.24, 0.33, 0.14), (0.40, 0.35, 0.26),
                                  (0.32, 0.31, 0.22)]), np.float32)
-    albedo = np.empty((height, width, 3), np.float32)
-    albedo[:] = verge
-    mask = np.zeros((height, width), np.float32)
+    albedo = np.empty((height, width, 3), np.uint8)  # anti-aliased canvas
+    albedo[:] = _colour(verge)
+    mask = np.zeros((height, width), np.uint8)
     if description.sidewalk is not None:
         _fill(albedo, description.sidewalk, (0.58, 0.57, 0.55), origin,
               resolution)
@@ -154,12 +160,12 @@ def paint_world(rng: np.random.Generator, description: MapDescription,
             cv2.polylines(
                 albedo,
                 [_pixels(np.asarray(polygon.exterior.coords), origin,
-                         resolution)], True, (0.72, 0.71, 0.69),
+                         resolution)], True, _colour((0.72, 0.71, 0.69)),
                 max(int(round(0.2 / resolution)), 1), cv2.LINE_AA, _SHIFT)
     _paint_markings(albedo, description, origin, resolution)
     texture = 1.0 + _noise(rng, (height, width), (2, 12, 60),
                            (0.06, 0.06, 0.05))
-    albedo = np.clip(albedo * texture[..., None], 0, 1)
-    surface = base + description.curb_height * np.clip(mask, 0, 1)
+    albedo = np.clip(albedo / np.float32(255) * texture[..., None], 0, 1)
+    surface = base + description.curb_height * (mask / np.float32(255))
     return WorldRaster(surface.astype(np.float32), albedo, origin,
-                       resolution), base.astype(np.float32)
+                       resolution)

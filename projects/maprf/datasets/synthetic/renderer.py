@@ -40,13 +40,7 @@ class Renderer:
         normal /= np.linalg.norm(normal, axis=0, keepdims=True)
         self.surface = torch.from_numpy(
             np.concatenate([raster.albedo.transpose(2, 0, 1), normal],
-                           0).astype(np.float32))[None]
-        self.extent = torch.tensor(
-            [raster.origin[0], raster.origin[1],
-             raster.origin[0] + (raster.height.shape[1] - 1) *
-             raster.resolution, raster.origin[1] +
-             (raster.height.shape[0] - 1) * raster.resolution],
-            dtype=torch.float32)
+                           0).astype(np.float32))
         self.boxes = torch.from_numpy(world.vehicles.astype(np.float32))
         self.box_colours = torch.from_numpy(
             world.vehicle_colours.astype(np.float32))
@@ -68,11 +62,7 @@ class Renderer:
 
     def _sample_surface(self, xy):
         """Albedo (N, 3) and normals (N, 3) at world XY (N, 2)."""
-        lo, hi = self.extent[:2], self.extent[2:]
-        grid = (xy - lo) / (hi - lo) * 2 - 1
-        out = F.grid_sample(self.surface, grid.view(1, 1, -1, 2),
-                            mode='bilinear', align_corners=True,
-                            padding_mode='border')[0, :, 0].T
+        out = self.field.sample_layers(self.surface, xy)
         return out[:, :3], F.normalize(out[:, 3:], dim=1)
 
     def _shade_boxes(self, points, index):

@@ -76,16 +76,16 @@ def load_rig(rig: str, image_scale: float) -> CameraRig:
         raise FileNotFoundError(
             f'camera rig {rig!r}: no such built-in rig {BUILTIN_RIGS} or '
             'file')
-    with open(path, encoding='utf-8') as f:
-        spec = json.load(f)
     try:
+        with open(path, encoding='utf-8') as f:
+            spec = json.load(f)
         cameras = spec['cameras']
         full = np.array([[c['width'], c['height']] for c in cameras], float)
         K = np.array([c['K'] for c in cameras], np.float64)
         cam2ego = np.array([c['cam2ego'] for c in cameras], np.float64)
         names = [c['name'] for c in cameras]
-    except (KeyError, TypeError, ValueError) as e:
-        raise ValueError(f'{path}: not a camera rig ({e!r})') from None
+    except (KeyError, TypeError, ValueError) as e:  # JSON errors included
+        raise ValueError(f'{path}: not a camera rig ({e})') from None
     return scale_rig(
         CameraRig(names, full.astype(np.int64), K, cam2ego,
                   spec.get('name', rig)), image_scale)

@@ -19,7 +19,7 @@ from shapely.geometry import LineString, Polygon, box
 from ...structures import densify_polyline, offset_polyline
 from .world import MapDescription, Marking
 
-__all__ = ['Lane', 'RoadLayout', 'random_layout']
+__all__ = ['Lane', 'RoadLayout', 'random_layout', 'line_parts']
 
 #: Half-size of the square the layout covers, metres.
 EXTENT = 130.0
@@ -57,7 +57,6 @@ class RoadLayout:
             and vehicles.
         junction (ndarray, optional): (2,) where the side road meets the
             main road, or None.
-        curbs (bool): boundaries are raised curbs (else road edges).
         side_lanes (list[Lane]): the side road's lanes (empty without a
             junction).
     """
@@ -66,7 +65,6 @@ class RoadLayout:
     elements: list
     lanes: List[Lane]
     junction: object = None
-    curbs: bool = True
     side_lanes: List[Lane] = field(default_factory=list)
 
 
@@ -90,19 +88,20 @@ def _centreline(rng, anchor, heading, length, straight, at=0.0):
 
 
 def _densify(line, spacing=VERTEX_SPACING):
-    """(V, 2) vertices every ~``spacing`` metres along a shapely line."""
-    return densify_polyline(np.asarray(line.coords), spacing)
+    """(V, 2) vertices at most ``spacing`` metres apart along a shapely
+    line, its corners kept (the dense input is simplified to 2 cm first)."""
+    return densify_polyline(np.asarray(line.simplify(0.02).coords), spacing)
 
 
-def _lines(geometry):
-    """The LineStrings of a (multi)line geometry."""
-    if geometry.is_empty:
-        return []
-    if geometry.geom_type == 'LineString':
-        return [geometry]
-    if hasattr(geometry, 'geoms'):
-        return [g for part in geometry.geoms for g in _lines(part)]
-    return []
+def line_parts(geometry) -> list:
+    """The non-empty LineStrings of a shapely geometry (any nesting)."""
+    parts = []
+    for g in shapely.get_parts(geometry):
+        if g.geom_type == 'LineString' and g.length > 0:
+            parts.append(g)
+        elif g.geom_type != 'LineString':  # collections and multi-parts
+            parts += line_parts(g) if hasattr(g, 'geoms') else []
+    return parts
 
 
 def _frame_at(line, s):
@@ -114,8 +113,8 @@ def _frame_at(line, s):
 
 
 def _crossing(line, s, road_width, depth):
-    """A zebra crossing across a road at station s: corners (4, 2), the
-    stripe direction, and the ring element."""
+    """A zebra crossing across a road at station s: its corners (4, 2) and
+    the stripe direction (the bars run along the road)."""
     p, t, n = _frame_at(line, s)
     half = road_width / 2
     corners = np.array([
@@ -149,7 +148,7 @@ def _lane_markings(road, cut):
             colour, pattern = 'white', 'dashed'
         centre = np.asarray(road.line.coords)
         line = LineString(offset_polyline(centre, offset))
-        for piece in _lines(line.difference(cut)):
+        for piece in line_parts(line.difference(cut)):
             if piece.length < 5.0:
                 continue
             points = _densify(piece)
@@ -213,7 +212,9 @@ def random_layout(rng: np.random.Generator) -> RoadLayout:
     scene = box(-EXTENT, -EXTENT, EXTENT, EXTENT)
     road_area = road_area.intersection(scene)
 
-    crossings, cut_areas = [], []
+    crossings = []
+    # Dividers stop at the other road (the junction) and at crossings.
+    cuts = [[], []]
     depth = rng.uniform(3.0, 5.0)
     if junction is not None:
         side = roads[1]
@@ -225,29 +226,29 @@ def random_layout(rng: np.random.Generator) -> RoadLayout:
                   side.line.project(shapely.Point(junction)))
         if side_s < side.line.length:
             crossings.append(_crossing(side.line, side_s, side.width, depth))
-        cut_areas.append(polygons[1].buffer(radius + 2.0))
-        cut_areas.append(polygons[0].buffer(2.0).intersection(
-            shapely.Point(junction).buffer(side.width / sin + radius + 4)))
+        cuts[0].append(polygons[1].buffer(radius + 2.0))
+        cuts[1].append(polygons[0].buffer(radius + 2.0))
     if rng.random() < 0.35:
         s = main.line.length / 2 + rng.choice([-1, 1]) * rng.uniform(20, 60)
         if side_at is None or abs(s - side_at) > 30:
             crossings.append(_crossing(main.line, s, main.width, depth))
-    for corners, _ in crossings:
-        cut_areas.append(Polygon(corners).buffer(1.5))
-    cut = shapely.union_all(cut_areas) if cut_areas else Polygon()
+    zebras = [Polygon(corners).buffer(1.5) for corners, _ in crossings]
+    inner = scene.buffer(-1.0)
+    outside = scene.difference(inner)
 
     markings, elements = [], []
-    for road in roads:
-        road_markings, road_elements = _lane_markings(road, cut)
+    for road, cut in zip(roads, cuts):
+        road_markings, road_elements = _lane_markings(
+            road, shapely.union_all(cut + zebras + [outside]))
         markings += road_markings
         elements += road_elements
     for corners, _ in crossings:
         ring = np.concatenate([corners, corners[:1]])
         elements.append((1, _densify(LineString(ring))))
-    inner = scene.buffer(-1.0)
     outline = shapely.union_all(
         [shapely.boundary(p) for p in shapely.get_parts(road_area)])
-    for piece in _lines(outline.intersection(inner)):
+    outline = shapely.line_merge(outline.intersection(inner))
+    for piece in line_parts(outline):
         if piece.length >= 2.0:
             elements.append((2, _densify(piece)))
 
@@ -259,4 +260,4 @@ def random_layout(rng: np.random.Generator) -> RoadLayout:
     description = MapDescription(road_area, sidewalk, markings, crossings,
                                  curb_height=0.15 if curbs else 0.0)
     return RoadLayout(description, elements, _lanes(main, 0), junction,
-                      curbs, _lanes(roads[1], 1) if len(roads) > 1 else [])
+                      _lanes(roads[1], 1) if len(roads) > 1 else [])

@@ -26,7 +26,8 @@ class WorldSettings:
         rig (str): camera rig, 'nuscenes', 'av2' or a rig JSON file.
         image_scale (float): image size relative to the rig's full
             resolution (0.07: 112 x 63 for nuScenes cameras).
-        frames (int): frames per scene (>= 20).
+        frames (int): frames per scene, 20 to 100 (the roads are long
+            enough for 10 s at the highest speed).
         fps (float): frame rate, Hz.
         max_vehicles (int): at most this many vehicles per scene.
         label_width (int): width of the 2D label lines, pixels.
@@ -48,8 +49,8 @@ class WorldSettings:
     neighbour_offsets: tuple = (-2.0, 2.0)
 
     def __post_init__(self):
-        if self.frames < 20:
-            raise ValueError(f'a scene needs at least 20 frames, got '
+        if not 20 <= self.frames <= 100:
+            raise ValueError(f'a scene has 20 to 100 frames, got '
                              f'{self.frames}')
         self.pc_range = tuple(float(v) for v in self.pc_range)
         self.neighbour_offsets = tuple(
@@ -112,8 +113,8 @@ def build_scene(rng: np.random.Generator, settings: WorldSettings):
     lo = np.maximum(poses[:, :2, 3].min(0) - VIEW_MARGIN, -EXTENT)
     hi = np.minimum(poses[:, :2, 3].max(0) + VIEW_MARGIN, EXTENT)
     bounds = (lo[0], lo[1], hi[0], hi[1])
-    raster, base = paint_world(rng, layout.description, terrain, bounds,
-                               settings.resolution)
+    raster = paint_world(rng, layout.description, terrain, bounds,
+                         settings.resolution)
     elements = []
     for label, xy in layout.elements:
         inside = ((xy[:, 0] > lo[0]) & (xy[:, 0] < hi[0]) &
@@ -130,5 +131,5 @@ def build_scene(rng: np.random.Generator, settings: WorldSettings):
                                  vehicles[:, 1]) + vehicles[:, 5] / 2 + 0.05
     colours = rng.uniform(0.05, 0.9, size=(len(vehicles), 3))
     world = SceneWorld(raster, elements, vehicles, colours,
-                       _appearance(rng), base)
+                       _appearance(rng))
     return world, poses, timestamps

@@ -1,5 +1,5 @@
 """Terrain height functions of the synthetic world: grades, crests, sags
-and cross-slopes, smooth enough to drive on (slopes up to about 8 %)."""
+and cross-slopes, smooth enough to drive on (slopes up to 9 %)."""
 from dataclasses import dataclass
 
 import numpy as np

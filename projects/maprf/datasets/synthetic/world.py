@@ -2,7 +2,7 @@
 :class:`MapDescription`), its map elements, and the rasters the renderer
 ray-casts (:class:`WorldRaster`)."""
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import List
 
 import numpy as np
 
@@ -96,8 +96,6 @@ class SceneWorld:
         appearance (dict): ``gain`` (3,) exposure and white balance,
             ``sky_horizon`` and ``sky_zenith`` (3,) colours, ``sun`` (3,)
             unit direction towards the sun.
-        base_height (ndarray, optional): (H, W) road-level height without
-            curbs, on the raster's grid (element heights come from it).
     """
 
     raster: WorldRaster
@@ -105,4 +103,3 @@ class SceneWorld:
     vehicles: np.ndarray
     vehicle_colours: np.ndarray
     appearance: dict
-    base_height: Optional[np.ndarray] = None
