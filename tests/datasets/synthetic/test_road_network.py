@@ -1,7 +1,8 @@
 import numpy as np
 import shapely
 
-from projects.maprf.datasets.synthetic.road_network import random_layout
+from projects.maprf.datasets.synthetic.road_network import (EXTENT,
+                                                            random_layout)
 
 
 def test_layouts_have_every_class_and_sane_geometry():
@@ -27,6 +28,14 @@ def test_layouts_have_every_class_and_sane_geometry():
             assert any(
                 all(np.min(np.linalg.norm(ring - c, axis=1)) < 1e-9
                     for c in corners) for ring in rings)
+        # roads run out of the scene: boundaries end at its edge (1 m in),
+        # never around an artificial road end
+        edge = shapely.box(-EXTENT + 1, -EXTENT + 1, EXTENT - 1,
+                           EXTENT - 1).boundary
+        for label, points in layout.elements:
+            if label == 2:
+                for end in (points[0], points[-1]):
+                    assert edge.distance(shapely.Point(end)) < 1e-6
         # boundaries are not cut in two at the outline's seam
         ends = np.array([p[[0, -1]] for label, p in layout.elements
                          if label == 2]).reshape(-1, 2)

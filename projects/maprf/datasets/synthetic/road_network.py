@@ -179,7 +179,7 @@ def random_layout(rng: np.random.Generator) -> RoadLayout:
         RoadLayout
     """
     heading = rng.uniform(-np.pi, np.pi)
-    length = 2 * EXTENT + 60
+    length = 3 * EXTENT  # leaves the scene box at any heading
     main = _Road(
         LineString(
             _centreline(rng, np.zeros(2), heading, length,
