@@ -1,32 +1,25 @@
 # The embedded synthetic world (hilly roads, nuScenes-like 6-camera rig at
 # 112 x 63). Generated in data_root on first use; see docs/data.md.
 data_root = 'data/synthetic'
-dataset_type = 'SyntheticMapDataset'
 world = dict(
     terrain='hilly', rig='nuscenes', image_scale=0.07, frames=40, fps=10.0)
 scenes = dict(train=40, val=8)
+synthetic = dict(
+    type='SyntheticMapDataset',
+    data_root=data_root,
+    world=world,
+    scenes=scenes)
 
 train_dataloader = dict(
     batch_size=4,
     num_workers=0,
     sampler=dict(type='DefaultSampler', shuffle=True),
-    dataset=dict(
-        type=dataset_type,
-        data_root=data_root,
-        split='train',
-        world=world,
-        scenes=scenes))
+    dataset=dict(synthetic, split='train'))
 val_dataloader = dict(
     batch_size=4,
     num_workers=0,
     sampler=dict(type='DefaultSampler', shuffle=False),
-    dataset=dict(
-        type=dataset_type,
-        data_root=data_root,
-        split='val',
-        world=world,
-        scenes=scenes,
-        test_mode=True))
+    dataset=dict(synthetic, split='val', test_mode=True))
 test_dataloader = val_dataloader
 
 val_evaluator = dict(
