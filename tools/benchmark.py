@@ -3,6 +3,7 @@
     python tools/benchmark.py eval [--frames 6000] [--seed 0]
     python tools/benchmark.py render [--frames 100] [--seed 0]
     python tools/benchmark.py world [--frames 30] [--seed 0]
+    python tools/benchmark.py ipm [--frames 40] [--seed 0]
 
 eval: Chamfer-AP evaluation (BEV and 3D) of ``--frames`` generated frames,
 each with about 30 GT elements (smooth curves and crossing rings, 20 to 60
@@ -20,8 +21,12 @@ apart.
 
 world: how far the hilly synthetic world's GT leaves the ego ground plane:
 over ``--frames`` scenes (4 frames each, no rendering), the largest |z| of
-the GT within the perception range per frame and its z span. Commands and
-figures: docs/benchmarks.md.
+the GT within the perception range per frame and its z span.
+
+ipm: IPM weak labelling (IPMLabeler, flat and elevation modes) of one
+generated hilly scene of ``--frames`` frames at the default resolution;
+the generation is not timed; reading the 2D labels is timed apart and is
+part of each mode's time. Commands and figures: docs/benchmarks.md.
 """
 import argparse
 import json
@@ -187,18 +192,58 @@ def bench_world(args):
         seconds=round(time.perf_counter() - start, 1))
 
 
-BENCHMARKS = dict(eval=bench_eval, render=bench_render, world=bench_world)
+def bench_ipm(args):
+    import tempfile
+
+    from projects.maprf.datasets import BaseMapDataset
+    from projects.maprf.datasets.synthetic import (WorldSettings,
+                                                   create_synthetic)
+    from projects.maprf.label_generators import IPMLabeler
+    figures = dict(benchmark='ipm', frames=args.frames)
+    with tempfile.TemporaryDirectory() as root:
+        create_synthetic(root, WorldSettings(frames=args.frames),
+                         dict(train=1), seed=args.seed, progress=False)
+        dataset = BaseMapDataset(root, 'infos/train.json',
+                                 load_images=False)
+        first = dataset[0]  # warm-up
+        height, width = first['labels2d'][0]['semantic'].shape
+        figures.update(image=f'{width}x{height}', cameras=len(first['cams']),
+                       threads=torch.get_num_threads())
+        start = time.perf_counter()
+        for i in range(len(dataset)):
+            dataset[i]
+        figures['load_2d_labels_seconds_per_frame'] = round(
+            (time.perf_counter() - start) / len(dataset), 4)
+        for name, kwargs in (('flat', dict(mode='flat')),
+                             ('elevation_plane', dict(surface='plane')),
+                             ('elevation_trajectory',
+                              dict(surface='trajectory'))):
+            start = time.perf_counter()
+            labels = IPMLabeler(**kwargs).label_dataset(dataset,
+                                                        progress=False)
+            seconds = time.perf_counter() - start
+            figures[f'{name}_seconds_per_frame'] = round(
+                seconds / len(dataset), 4)
+            figures[f'{name}_elements_per_frame'] = round(
+                sum(map(len, labels.values())) / len(dataset), 2)
+    return figures
+
+
+BENCHMARKS = dict(eval=bench_eval, render=bench_render, world=bench_world,
+                  ipm=bench_ipm)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('benchmark', choices=sorted(BENCHMARKS))
     parser.add_argument('--frames', type=int, help='frames (scenes for '
-                        'world); default: eval 6000, render 100, world 30')
+                        'world); default: eval 6000, render 100, world 30, '
+                        'ipm 40')
     parser.add_argument('--seed', type=int, default=0)
     args = parser.parse_args()
     if args.frames is None:
-        args.frames = dict(eval=6000, render=100, world=30)[args.benchmark]
+        args.frames = dict(eval=6000, render=100, world=30,
+                           ipm=40)[args.benchmark]
     figures = BENCHMARKS[args.benchmark](args)
     figures.update(
         cpu_count=os.cpu_count(), machine=platform.machine(),

@@ -9,10 +9,10 @@ from .registry import SCOPE
 
 compat.apply_patches()
 
-from . import (datasets, evaluation, geometry, models,  # noqa: E402
-               structures, visualization)
+from . import (datasets, evaluation, geometry,  # noqa: E402
+               label_generators, models, structures, visualization)
 
 __all__ = [
-    'SCOPE', 'compat', 'datasets', 'evaluation', 'geometry', 'models',
-    'structures', 'visualization'
+    'SCOPE', 'compat', 'datasets', 'evaluation', 'geometry',
+    'label_generators', 'models', 'structures', 'visualization'
 ]

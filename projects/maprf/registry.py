@@ -80,7 +80,8 @@ INFERENCERS = _child('inferencer', MMENGINE_INFERENCERS)
 FUNCTIONS = _child('function', MMENGINE_FUNCTIONS)
 
 # MapRF's own registries (no mmengine parent).
-LABEL_GENERATORS = Registry('label generator', scope=SCOPE)
+LABEL_GENERATORS = Registry('label generator', scope=SCOPE,
+                            locations=[f'{_PKG}.label_generators'])
 MATCHERS = Registry('matcher', scope=SCOPE)
 
 # mmengine imports ``<scope>.registry`` when it switches to a scope; the scope

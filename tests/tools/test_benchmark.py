@@ -13,3 +13,15 @@ def test_eval_benchmark_prints_one_json_line(repo_root):
     figures = json.loads(lines[0])
     assert figures['benchmark'] == 'eval' and figures['frames'] == 20
     assert figures['bev_seconds'] > 0 and 0 < figures['3d_mAP'] < 1
+
+
+def test_ipm_benchmark(repo_root):
+    proc = subprocess.run(
+        [sys.executable, f'{repo_root}/tools/benchmark.py', 'ipm',
+         '--frames', '20'],
+        capture_output=True, text=True, check=True)
+    figures = json.loads(proc.stdout)
+    assert figures['benchmark'] == 'ipm' and figures['frames'] == 20
+    for mode in ('flat', 'elevation_plane', 'elevation_trajectory'):
+        assert figures[f'{mode}_seconds_per_frame'] > 0
+        assert figures[f'{mode}_elements_per_frame'] > 1
