@@ -1,17 +1,21 @@
 """tools/make_labels.py: label sets from 2D labels alone (the GT files are
 deleted first: the weak-supervision firewall), provenance, errors."""
 import json
+import os
 import os.path as osp
 import shutil
 import subprocess
 import sys
 
 import cv2
+import numpy as np
 import pytest
 
 from projects.maprf.datasets import SyntheticMapDataset
 from projects.maprf.evaluation import chamfer_ap
-from projects.maprf.structures import load_map_json
+from projects.maprf.label_generators import IPMLabeler
+from projects.maprf.structures import (MapJSONSample, dump_map_json,
+                                       load_map_json)
 
 
 def tool(repo_root, name, *args):
@@ -93,3 +97,36 @@ def test_ipm_bounds(repo_root, roots):
         assert 0 < figures[f'{name}_3d_mAP'] <= 1
     proc = tool(repo_root, 'ipm_bounds.py', '--data', blind)
     assert proc.returncode != 0 and 'gt' in proc.stderr
+
+
+def test_an_interrupted_run_resumes(repo_root, roots, tmp_path):
+    """Finished scenes in LABELS.json.partial/ are kept, not relabelled; a
+    partial run with other settings is refused."""
+    root, blind = roots
+    out = str(tmp_path / 'labels.json')
+    partial = out + '.partial'
+    os.makedirs(partial)
+    run = dict(generator=IPMLabeler(mode='flat').settings(),
+               data_root=osp.abspath(blind), split='train')
+    with open(osp.join(partial, 'run.json'), 'w') as f:
+        json.dump(run, f)
+    tokens = [f'syn-train-0000/{i:03d}' for i in range(20)]
+    dump_map_json(osp.join(partial, 'syn-train-0000.scene.json'),
+                  [MapJSONSample(t, np.zeros(0, np.int64), [], np.zeros(0))
+                   for t in tokens], meta=dict(scene='syn-train-0000'),
+                  with_scores=False)
+    proc = tool(repo_root, 'make_labels.py', 'ipm', '--data', blind,
+                '--mode', 'flat', '--out', out)
+    assert proc.returncode == 0, proc.stderr
+    assert 'resuming: 1 scenes' in proc.stdout
+    labels = load_map_json(out).samples
+    assert list(labels) == tokens
+    assert all(len(s.labels) == 0 for s in labels.values())  # not redone
+    assert not osp.exists(partial)
+
+    os.makedirs(partial)
+    with open(osp.join(partial, 'run.json'), 'w') as f:
+        json.dump(dict(run, split='val'), f)
+    proc = tool(repo_root, 'make_labels.py', 'ipm', '--data', blind,
+                '--mode', 'flat', '--out', out)
+    assert proc.returncode != 0 and 'delete it' in proc.stderr

@@ -28,7 +28,7 @@ fitted into polylines (:mod:`.polyline_fitting`).
 Inputs are 2D labels, calibration and poses only: nothing here reads a 3D
 map.
 """
-from typing import Dict, Optional, Sequence
+from typing import Dict, Iterable, Iterator, Optional, Sequence, Tuple
 
 import cv2
 import numpy as np
@@ -398,34 +398,50 @@ class IPMLabeler:
         """
         return self.fit([self.frame_points(sample, neighbours, surface)])
 
-    def label_dataset(self, dataset, progress: bool = True
-                      ) -> Dict[str, MapElements]:
-        """Weak labels of every frame of a dataset, scene by scene (only one
-        scene's points are held at a time).
+    def label_scenes(self, dataset, skip: Iterable[str] = (),
+                     progress: bool = True
+                     ) -> Iterator[Tuple[str, Dict[str, MapElements]]]:
+        """Weak labels scene by scene (only one scene's points are held at a
+        time), for callers that keep finished scenes (resuming).
 
         Args:
             dataset (BaseMapDataset): frames with 2D labels (images need not
                 be loaded). Neighbours outside the dataset are skipped.
+            skip (Iterable[str]): scenes not to label.
             progress (bool): show a progress bar.
+
+        Yields:
+            tuple: the scene and its frames' labels (token -> MapElements).
+        """
+        skip = set(skip)
+        scenes = {}
+        for index, info in enumerate(dataset.data_list):
+            if info['scene'] not in skip:
+                scenes.setdefault(info['scene'], []).append(index)
+        known = {info['token'] for info in dataset.data_list}
+        with tqdm(total=sum(map(len, scenes.values())),
+                  desc=f'IPM ({self.mode})', unit='frame',
+                  disable=not progress) as bar:
+            for scene, indices in scenes.items():
+                indices.sort(
+                    key=lambda i: dataset.data_list[i]['frame_index'])
+                surface = (self.scene_surface(np.array(
+                    [dataset.data_list[i]['ego2global'] for i in indices],
+                    np.float64)) if self.uses_surface else None)
+                yield scene, self._label_scene(dataset, indices, known,
+                                               surface, bar)
+
+    def label_dataset(self, dataset, progress: bool = True
+                      ) -> Dict[str, MapElements]:
+        """Weak labels of every frame of a dataset (see
+        :meth:`label_scenes`).
 
         Returns:
             dict: token -> MapElements, in dataset order.
         """
-        scenes = {}
-        for index, info in enumerate(dataset.data_list):
-            scenes.setdefault(info['scene'], []).append(index)
-        known = {info['token'] for info in dataset.data_list}
         out = {}
-        bar = tqdm(total=len(dataset), desc=f'IPM ({self.mode})',
-                   unit='frame', disable=not progress)
-        for indices in scenes.values():
-            indices.sort(key=lambda i: dataset.data_list[i]['frame_index'])
-            surface = (self.scene_surface(np.array(
-                [dataset.data_list[i]['ego2global'] for i in indices],
-                np.float64)) if self.uses_surface else None)
-            out.update(self._label_scene(dataset, indices, known, surface,
-                                         bar))
-        bar.close()
+        for _, labels in self.label_scenes(dataset, progress=progress):
+            out.update(labels)
         return {info['token']: out[info['token']]
                 for info in dataset.data_list}
 
