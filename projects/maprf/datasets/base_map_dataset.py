@@ -23,6 +23,7 @@ from mmengine.dataset import BaseDataset
 
 from ..structures import MAP_CLASSES, MapElements, load_map_json
 from ..utils import read_image
+from .label_checks import check_labels2d
 
 __all__ = ['BaseMapDataset']
 
@@ -39,7 +40,8 @@ class BaseMapDataset(BaseDataset):
     ``image`` ((H, W, 3) uint8 RGB, or its path with ``load_images=False``),
     ``K`` (3, 3) and ``cam2ego`` (4, 4); ``labels2d``: per camera
     ``semantic`` ((H, W) uint8 class id, 255 none) and ``instance`` ((H, W)
-    int32, 0 none); ``neighbours``: offset (seconds, str) -> token or None;
+    int32, 0 none; both checked on load by :func:`.check_labels2d`);
+    ``neighbours``: offset (seconds, str) -> token or None;
     and, with a label set, ``labels3d`` (MapElements, ego frame; empty for
     frames the set has no entry for).
 
@@ -140,10 +142,7 @@ class BaseMapDataset(BaseDataset):
                      K=np.asarray(cam['K'], np.float64),
                      cam2ego=np.asarray(cam['cam2ego'], np.float64)))
             if self.load_labels2d:
-                labels2d.append(
-                    dict(semantic=read_image(cam['semantic'], color=False),
-                         instance=read_image(cam['instance'],
-                                             color=False).astype(np.int32)))
+                labels2d.append(self._labels2d(info, cam, cams[-1]['image']))
             else:
                 labels2d.append(dict(semantic=cam['semantic'],
                                      instance=cam['instance']))
@@ -154,6 +153,21 @@ class BaseMapDataset(BaseDataset):
                                   if labels is None else
                                   labels.to_elements(self.num_points))
         return sample
+
+    def _labels2d(self, info, cam, image):
+        semantic = read_image(cam['semantic'], color=False)
+        instance = read_image(cam['instance'], color=False)
+        if isinstance(image, np.ndarray):
+            size = image.shape[1], image.shape[0]
+        elif 'width' in cam and 'height' in cam:
+            size = cam['width'], cam['height']
+        else:
+            size = None
+        check_labels2d(
+            semantic, instance, len(self.metainfo['classes']),
+            f'{info["token"]} {cam["name"]} ({cam["semantic"]}, '
+            f'{cam["instance"]})', size)
+        return dict(semantic=semantic, instance=instance.astype(np.int32))
 
     def prepare_data(self, idx: int):
         return self.pipeline(self.load_sample(self.get_data_info(idx)))

@@ -1,0 +1,52 @@
+"""Checks of a camera's 2D labels (the synthetic world's, the real datasets'
+projected ones and users' own), so that bad label files fail on load with
+an error that names them."""
+from typing import Optional, Tuple
+
+import numpy as np
+
+__all__ = ['check_labels2d', 'NO_CLASS']
+
+NO_CLASS = 255
+
+
+def check_labels2d(semantic: np.ndarray, instance: np.ndarray,
+                   num_classes: int, where: str,
+                   size: Optional[Tuple[int, int]] = None) -> None:
+    """Raises a ValueError naming ``where`` if a camera's 2D labels are
+    not a valid pair.
+
+    Args:
+        semantic (ndarray): (H, W) uint8 class ids, ``NO_CLASS`` (255) for
+            none.
+        instance (ndarray): (H, W) integer instance ids, 0 for none; an id
+            belongs to one class.
+        num_classes (int): class ids run from 0 to num_classes - 1.
+        where (str): what to name in errors (frame, camera, files).
+        size (tuple, optional): the camera's (width, height), pixels.
+    """
+    if semantic.ndim != 2 or instance.ndim != 2:
+        raise ValueError(f'{where}: label images must be single-channel, got '
+                         f'shapes {semantic.shape} and {instance.shape}')
+    if semantic.shape != instance.shape:
+        raise ValueError(f'{where}: semantic {semantic.shape[::-1]} and '
+                         f'instance {instance.shape[::-1]} sizes differ')
+    if size is not None and tuple(semantic.shape[::-1]) != tuple(size):
+        raise ValueError(f'{where}: labels are {semantic.shape[1]}x'
+                         f'{semantic.shape[0]}, the camera is '
+                         f'{size[0]}x{size[1]}')
+    labelled = semantic != NO_CLASS
+    classes = np.unique(semantic[labelled])
+    unknown = classes[classes >= num_classes]
+    if len(unknown):
+        raise ValueError(f'{where}: unknown class ids {unknown.tolist()} '
+                         f'(0 to {num_classes - 1}, {NO_CLASS} for none)')
+    owned = labelled & (instance > 0)
+    pairs = np.unique(np.stack([instance[owned].astype(np.int64),
+                                semantic[owned].astype(np.int64)], 1),
+                      axis=0)
+    ids, counts = np.unique(pairs[:, 0], return_counts=True)
+    if (counts > 1).any():
+        shared = ids[counts > 1][:5].tolist()
+        raise ValueError(f'{where}: instance ids {shared} are used by more '
+                         f'than one class')
