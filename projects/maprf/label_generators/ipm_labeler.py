@@ -352,8 +352,8 @@ class IPMLabeler:
             raise ValueError(f'{sample["token"]}: the trajectory surface '
                              "needs the scene's poses (scene_surface)")
         ground = GroundModel(sample['ego2global'], self.ground_height,
-                         surface if self.uses_surface else None,
-                         self.max_distance)
+                             surface if self.uses_surface else None,
+                             self.max_distance)
         origins, directions, classes, instances = labelled_rays(sample)
         lift = self.elevations(sample, neighbours, ground, origins,
                                directions, instances)

@@ -124,10 +124,9 @@ def fit_instances(points: np.ndarray, instance: np.ndarray,
         MapElements: (N, P, 3), no scores.
     """
     box = (pc_range[0], pc_range[1], pc_range[3], pc_range[4])
-    near = ((points[:, 0] >= box[0] - margin) & (points[:, 0] <= box[2] +
-                                                  margin) &
-            (points[:, 1] >= box[1] - margin) & (points[:, 1] <= box[3] +
-                                                  margin))
+    lo = np.array(box[:2]) - margin
+    hi = np.array(box[2:]) + margin
+    near = ((points[:, :2] >= lo) & (points[:, :2] <= hi)).all(axis=1)
     points, instance, label = points[near], instance[near], label[near]
     labels, lines = [], []
     for inst in np.unique(instance):
