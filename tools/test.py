@@ -7,6 +7,7 @@ import argparse
 
 from mmengine.runner import Runner
 
+from projects.maprf.compat import finish_dist
 from projects.maprf.utils import add_runner_arguments, load_runner_config
 
 
@@ -32,6 +33,7 @@ def main(argv=None):
                              "config's test_evaluator")
         chamfer[0]['prediction_file'] = args.out
     Runner.from_cfg(cfg).test()
+    finish_dist()
 
 
 if __name__ == '__main__':

@@ -3,6 +3,7 @@ import argparse
 
 from mmengine.runner import Runner
 
+from projects.maprf.compat import finish_dist
 from projects.maprf.utils import add_runner_arguments, load_runner_config
 
 
@@ -26,6 +27,7 @@ def main(argv=None):
     elif args.resume:
         cfg.resume, cfg.load_from = True, args.resume
     Runner.from_cfg(cfg).train()
+    finish_dist()
 
 
 if __name__ == '__main__':

@@ -22,6 +22,7 @@ import pickle
 
 import numpy as np
 import torch
+import torch.distributed as dist
 import mmengine.dist as mmengine_dist
 from mmengine.dist import utils as dist_utils
 from mmengine.logging.history_buffer import HistoryBuffer
@@ -31,7 +32,7 @@ from mmengine.runner.checkpoint import CheckpointLoader
 
 __all__ = [
     'UnsafeCheckpointError', 'safe_torch_load', 'adapt_cfg_to_device',
-    'apply_patches'
+    'apply_patches', 'finish_dist'
 ]
 
 
@@ -153,6 +154,17 @@ def adapt_cfg_to_device(cfg):
             device_ids=None,
             forward_sync_buffers=False)
     return cfg
+
+
+def finish_dist():
+    """Ends the distributed process group after a finished run: every
+    rank waits for the others, then the group is destroyed, so no gloo
+    thread is still running when the interpreter exits (which can abort a
+    process with 'terminate called without an active exception'). Does
+    nothing outside a distributed run."""
+    if dist.is_available() and dist.is_initialized():
+        dist.barrier()
+        dist.destroy_process_group()
 
 
 def apply_patches():
