@@ -32,7 +32,8 @@ from projects.maprf.datasets.synthetic import WorldSettings, build_scene
 from projects.maprf.datasets.synthetic.create import GENERATOR
 from projects.maprf.datasets.synthetic.generator import SPLIT_IDS
 from projects.maprf.evaluation import chamfer_ap
-from projects.maprf.geometry import HeightField, intersect_rays_height_field
+from projects.maprf.geometry import (HeightField, intersect_rays_height_field,
+                                     intersect_rays_plane)
 from projects.maprf.label_generators import (GroundModel, IPMLabeler,
                                              fit_instances, labelled_rays)
 from projects.maprf.structures import (MapElements, MapJSONSample,
@@ -54,14 +55,14 @@ def _true_surface(meta, split, scene):
                        raster.resolution)
 
 
-def _on_plane(origins, directions, coef):
+def _on_plane(origins, directions, coef, max_distance=60.0):
     """Where rays meet z = a + b x + c y; (R, 3) points and (R,) hits."""
-    normal = np.array([-coef[1], -coef[2], 1.0])
-    denom = directions @ normal
-    safe = np.where(np.abs(denom) > 1e-9, denom, 1e-9)
-    t = (coef[0] - origins @ normal) / safe
-    hit = (np.abs(denom) > 1e-9) & (t > 0) & (t < 60.0)
-    return origins + directions * t[:, None], hit
+    t, hit = intersect_rays_plane(
+        torch.from_numpy(origins), torch.from_numpy(directions),
+        torch.tensor([-coef[1], -coef[2], 1.0], dtype=torch.float64),
+        torch.tensor(float(coef[0]), dtype=torch.float64))
+    t, hit = t.numpy(), hit.numpy() & (t.numpy() < max_distance)
+    return origins + directions * np.where(hit, t, 0.0)[:, None], hit
 
 
 def _frame_sets(sample, truth, labeler, surface):
