@@ -35,6 +35,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from ..datasets.label_checks import NO_CLASS
 from ..geometry import (HeightField, intersect_rays_height_field,
                         intersect_rays_plane, project_points,
                         rays_from_pixels)
@@ -44,8 +45,6 @@ from .polyline_fitting import fit_instances
 from .trajectory_surface import trajectory_surface
 
 __all__ = ['IPMLabeler', 'GroundModel', 'labelled_rays']
-
-_NO_CLASS = 255
 
 
 def labelled_rays(sample: dict):
@@ -61,7 +60,7 @@ id other than 0).
     """
     origins, directions, classes, instances = [], [], [], []
     for cam, labels in zip(sample['cams'], sample['labels2d']):
-        rows, cols = np.nonzero((labels['semantic'] != _NO_CLASS)
+        rows, cols = np.nonzero((labels['semantic'] != NO_CLASS)
                                 & (labels['instance'] > 0))
         if not len(rows):
             continue

@@ -19,11 +19,11 @@ from scipy import ndimage
 
 from ...geometry import project_points
 from ...structures import densify_polyline
+from ..label_checks import NO_CLASS
 from .rigs import CameraRig
 
 __all__ = ['project_labels', 'NO_CLASS']
 
-NO_CLASS = 255
 _SHIFT = 3
 #: Draw order: later classes paint over earlier ones.
 _ORDER = (2, 1, 0)
