@@ -29,3 +29,11 @@ def metric_case():
                 osp.join(METRIC_CASES, f'{name}_gt.json.gz'), expected)
 
     return get
+
+
+@pytest.fixture(scope='session')
+def nuscenes_root(tmp_path_factory):
+    """A nuScenes root around the real scene-0061 keyframe, with a small
+    one-north map expansion (``tests/nuscenes_layout.py``)."""
+    from nuscenes_layout import make_nuscenes_root
+    return make_nuscenes_root(tmp_path_factory.mktemp('nuscenes_root'))

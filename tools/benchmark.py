@@ -4,6 +4,8 @@
     python tools/benchmark.py render [--frames 100] [--seed 0]
     python tools/benchmark.py world [--frames 30] [--seed 0]
     python tools/benchmark.py ipm [--frames 40] [--seed 0]
+    python tools/benchmark.py infer [--config CFG] [--checkpoint CKPT]
+        [--frames 20] [--seed 0]
 
 eval: Chamfer-AP evaluation (BEV and 3D) of ``--frames`` generated frames,
 each with about 30 GT elements (smooth curves and crossing rings, 20 to 60
@@ -26,7 +28,13 @@ the GT within the perception range per frame and its z span.
 ipm: IPM weak labelling (IPMLabeler, flat and elevation modes) of one
 generated hilly scene of ``--frames`` frames at the default resolution;
 the generation is not timed; reading the 2D labels is timed apart and is
-part of each mode's time. Commands and figures: docs/benchmarks.md.
+part of each mode's time.
+
+infer: map-model inference (``--config``, default the tiny MapQR; weights
+from ``--checkpoint`` if given: they do not change the time) on one
+generated hilly scene of ``--frames`` frames at the default resolution:
+the latency of one frame at a time and the time per frame in batches of
+4, data loading excluded. Commands and figures: docs/benchmarks.md.
 """
 import argparse
 import json
@@ -229,8 +237,58 @@ def bench_ipm(args):
     return figures
 
 
+def bench_infer(args):
+    import tempfile
+
+    from mmengine.config import Config
+    from mmengine.dataset import pseudo_collate
+    from mmengine.registry import init_default_scope
+    from mmengine.runner import load_checkpoint
+
+    from projects.maprf.datasets import BaseMapDataset
+    from projects.maprf.datasets.synthetic import (WorldSettings,
+                                                   create_synthetic)
+    from projects.maprf.registry import MODELS
+    init_default_scope('maprf')
+    cfg = Config.fromfile(args.config)
+    model = MODELS.build(cfg.model)
+    if args.checkpoint:
+        load_checkpoint(model, args.checkpoint, map_location='cpu')
+    params = sum(p.numel() for p in model.parameters())
+    figures = dict(benchmark='infer', config=args.config,
+                   checkpoint=args.checkpoint, frames=args.frames,
+                   parameters=params, threads=torch.get_num_threads())
+    with tempfile.TemporaryDirectory() as root:
+        create_synthetic(root, WorldSettings(frames=args.frames),
+                         dict(train=1), seed=args.seed, progress=False)
+        dataset = BaseMapDataset(
+            root, 'infos/train.json', load_labels2d=False,
+            pipeline=cfg.train_dataloader.dataset.pipeline)
+        frames = [dataset[i] for i in range(len(dataset))]
+    inputs = frames[0]['inputs']
+    figures.update(cameras=inputs.shape[0],
+                   image=f'{inputs.shape[3]}x{inputs.shape[2]}')
+    model.eval()
+    with torch.no_grad():
+        model.test_step(pseudo_collate(frames[:1]))  # warm-up
+        start = time.perf_counter()
+        for frame in frames:
+            model.test_step(pseudo_collate([frame]))
+        figures['latency_seconds_per_frame'] = round(
+            (time.perf_counter() - start) / len(frames), 4)
+        start = time.perf_counter()
+        for i in range(0, len(frames), 4):
+            model.test_step(pseudo_collate(frames[i:i + 4]))
+        figures['batch4_seconds_per_frame'] = round(
+            (time.perf_counter() - start) / len(frames), 4)
+    return figures
+
+
+DEFAULT_CONFIG = os.path.normpath(os.path.join(
+    os.path.dirname(os.path.abspath(__file__)), '..', 'configs', 'mapqr',
+    'mapqr_tiny_synthetic_gt.py'))
 BENCHMARKS = dict(eval=bench_eval, render=bench_render, world=bench_world,
-                  ipm=bench_ipm)
+                  ipm=bench_ipm, infer=bench_infer)
 
 
 def main():
@@ -238,12 +296,16 @@ def main():
     parser.add_argument('benchmark', choices=sorted(BENCHMARKS))
     parser.add_argument('--frames', type=int, help='frames (scenes for '
                         'world); default: eval 6000, render 100, world 30, '
-                        'ipm 40')
+                        'ipm 40, infer 20')
     parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--config', default=DEFAULT_CONFIG,
+                        help='infer: the model config')
+    parser.add_argument('--checkpoint', help='infer: weights to load '
+                        '(default: none, the config\'s initialization)')
     args = parser.parse_args()
     if args.frames is None:
-        args.frames = dict(eval=6000, render=100, world=30,
-                           ipm=40)[args.benchmark]
+        args.frames = dict(eval=6000, render=100, world=30, ipm=40,
+                           infer=20)[args.benchmark]
     figures = BENCHMARKS[args.benchmark](args)
     figures.update(
         cpu_count=os.cpu_count(), machine=platform.machine(),

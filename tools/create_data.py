@@ -6,10 +6,19 @@
         [--image-scale X]
     python tools/create_data.py av2-replay --log LOGDIR [--log ...]
         --out DIR [--val-logs K] [--rig nuscenes|av2|RIG.json]
+    python tools/create_data.py av2 --root ROOT --out DIR [--split S ...]
+        [--split-file F] [--no-images] [--pc-range X0 Y0 Z0 X1 Y1 Z1]
+        [--image-scale X] [--undistort] [--frames-from lidar|poses]
+        [--frame-stride N] [--max-frames M]
+    python tools/create_data.py nuscenes --root ROOT
+        --version v1.0-trainval|v1.0-mini --out DIR [--split S ...]
+        [--split-file F] [--no-images] [--pc-range X0 Y0 Z0 X1 Y1 Z1]
+        [--image-scale X] [--lidar-sweeps N]
 
-Both write ``DIR/infos/{train,val}.json`` and the GT files
+All write ``DIR/infos/{train,val}.json`` and the GT files
 ``DIR/gt/{train,val}.json``, with a progress bar, and resume where an
-interrupted run stopped. See docs/data.md.
+interrupted run stopped (``av2``: per log, ``nuscenes``: per scene).
+See docs/data.md and docs/datasets.md.
 """
 import argparse
 import sys
@@ -47,7 +56,111 @@ def parse_args(argv=None):
     replay.add_argument('--rig', default='av2',
                         help='rig of logs without calibration')
     replay.add_argument('--image-scale', type=float, default=0.055)
+    _add_av2_parser(sub)
+    _add_nuscenes_parser(sub)
     return parser.parse_args(argv)
+
+
+def _add_av2_parser(sub):
+    av2 = sub.add_parser(
+        'av2', help='convert the Argoverse 2 sensor dataset '
+        '(ROOT/{train,val,test}/<log_id>/)')
+    av2.add_argument('--root', required=True,
+                     help='the Argoverse 2 sensor dataset folder')
+    av2.add_argument('--out', required=True, help='data root to write')
+    av2.add_argument('--split', action='append',
+                     help='convert only this split (repeatable; default '
+                     'all)')
+    av2.add_argument('--split-file',
+                     help='JSON mapping log ids to splits (e.g. a '
+                     'geographically disjoint split); default: the '
+                     'folders train/val/test')
+    av2.add_argument('--no-images', action='store_true',
+                     help='no camera images needed or written; the info '
+                     'files name where they would be')
+    av2.add_argument('--pc-range', type=float, nargs=6,
+                     default=[-30.0, -15.0, -5.0, 30.0, 15.0, 3.0],
+                     metavar=('X0', 'Y0', 'Z0', 'X1', 'Y1', 'Z1'),
+                     help='perception range, ego frame, metres')
+    av2.add_argument('--image-scale', type=float, default=1.0,
+                     help='image and label size relative to the cameras '
+                     '(1: 2048 x 1550, images linked)')
+    av2.add_argument('--label-width', type=int, default=2,
+                     help='2D label line width, pixels')
+    av2.add_argument('--undistort', action='store_true',
+                     help='remove the lens distortion from the images')
+    av2.add_argument('--frames-from', choices=['lidar', 'poses'],
+                     default='lidar',
+                     help="frames at the LiDAR sweeps (MapTRv2) or the "
+                     "poses at 10 Hz (logs without sweeps)")
+    av2.add_argument('--frame-stride', type=int, default=1,
+                     help='keep every n-th frame')
+    av2.add_argument('--max-frames', type=int,
+                     help='at most this many frames per log')
+
+
+def _convert_av2(args):
+    from projects.maprf.datasets.av2 import AV2Settings, convert_av2
+    settings = AV2Settings(
+        pc_range=tuple(args.pc_range), image_scale=args.image_scale,
+        label_width=args.label_width, images=not args.no_images,
+        undistort=args.undistort, frames_from=args.frames_from,
+        frame_stride=args.frame_stride, max_frames=args.max_frames)
+    summary = convert_av2(args.root, args.out, settings, args.split_file,
+                          args.split)
+    for split, counts in summary.items():
+        print(f'{split}: {counts["logs"]} logs, {counts["frames"]} frames '
+              f'({counts["discarded"]} discarded: cameras out of sync)')
+
+
+def _add_nuscenes_parser(sub):
+    nusc = sub.add_parser(
+        'nuscenes', help='convert nuScenes (ROOT/<version>/*.json, '
+        'ROOT/samples, ROOT/sweeps, ROOT/maps/expansion)')
+    nusc.add_argument('--root', required=True,
+                      help='the nuScenes dataset folder')
+    nusc.add_argument('--version', default='v1.0-trainval',
+                      choices=['v1.0-trainval', 'v1.0-mini', 'v1.0-test'])
+    nusc.add_argument('--out', required=True, help='data root to write')
+    nusc.add_argument('--split', action='append',
+                      help='convert only this split (repeatable; default '
+                      'all)')
+    nusc.add_argument('--split-file',
+                      help='JSON mapping scene names to splits (e.g. the '
+                      'geographically disjoint split of Lilja et al.); '
+                      "default: the devkit's split")
+    nusc.add_argument('--no-images', action='store_true',
+                      help='no camera images needed or written; the info '
+                      'files name where they would be')
+    nusc.add_argument('--pc-range', type=float, nargs=6,
+                      default=[-30.0, -15.0, -5.0, 30.0, 15.0, 3.0],
+                      metavar=('X0', 'Y0', 'Z0', 'X1', 'Y1', 'Z1'),
+                      help='perception range, ego frame (x forward), '
+                      'metres')
+    nusc.add_argument('--image-scale', type=float, default=1.0,
+                      help='image and label size relative to the cameras '
+                      '(1: 1600 x 900, images linked)')
+    nusc.add_argument('--label-width', type=int, default=2,
+                      help='2D label line width, pixels')
+    nusc.add_argument('--lidar-sweeps', type=int, default=5,
+                      help='LiDAR sweeps per frame for the vertex heights')
+
+
+def _convert_nuscenes(args):
+    from projects.maprf.datasets.nuscenes import (NuScenesSettings,
+                                                  convert_nuscenes)
+    settings = NuScenesSettings(
+        pc_range=tuple(args.pc_range), image_scale=args.image_scale,
+        label_width=args.label_width, images=not args.no_images,
+        lidar_sweeps=args.lidar_sweeps)
+    summary = convert_nuscenes(args.root, args.version, args.out, settings,
+                               args.split_file, args.split)
+    for split, counts in summary.items():
+        heights = ', '.join(f'{k} {v}'
+                            for k, v in counts['height_sources'].items())
+        print(f'{split}: {counts["scenes"]} scenes, {counts["frames"]} '
+              f'frames ({counts["missing"]} listed scenes not in '
+              f'{args.version}); vertex heights: {heights}')
 
 
 def main(argv=None):
@@ -61,6 +174,16 @@ def main(argv=None):
                              dict(train=args.scenes, val=args.val_scenes),
                              args.seed)
         except (ValueError, FileNotFoundError) as e:
+            sys.exit(f'error: {e}')
+    elif args.kind == 'av2':
+        try:
+            _convert_av2(args)
+        except (ValueError, FileNotFoundError, ImportError, OSError) as e:
+            sys.exit(f'error: {e}')
+    elif args.kind == 'nuscenes':
+        try:
+            _convert_nuscenes(args)
+        except (ValueError, FileNotFoundError, ImportError, OSError) as e:
             sys.exit(f'error: {e}')
     else:
         from projects.maprf.datasets.synthetic.av2_replay import create_replay

@@ -81,11 +81,18 @@ def test_missing_and_truncated_files_are_named(data_root, tmp_path):
     with pytest.raises(ValueError, match='truncated') as info:
         dataset[1]
     assert image in str(info.value)
+    assert dataset.data_list[1]['token'] in str(info.value)
     semantic = dataset.data_list[4]['cams'][0]['semantic']
     os.remove(semantic)
     with pytest.raises(FileNotFoundError) as info:
         dataset[4]
     assert semantic in str(info.value)
+    missing = dataset.data_list[5]['cams'][3]
+    os.remove(missing['image'])  # a missing camera image
+    with pytest.raises(FileNotFoundError) as info:
+        dataset[5]
+    assert missing['image'] in str(info.value)
+    assert missing['name'] in str(info.value)
     with pytest.raises(ValueError, match='other world settings'):
         SyntheticMapDataset(root, 'train', dict(WORLD, terrain='flat'),
                             SCENES)

@@ -25,3 +25,15 @@ def test_ipm_benchmark(repo_root):
     for mode in ('flat', 'elevation_plane', 'elevation_trajectory'):
         assert figures[f'{mode}_seconds_per_frame'] > 0
         assert figures[f'{mode}_elements_per_frame'] > 1
+
+
+def test_infer_benchmark(repo_root):
+    proc = subprocess.run(
+        [sys.executable, f'{repo_root}/tools/benchmark.py', 'infer',
+         '--frames', '20'],
+        capture_output=True, text=True, check=True)
+    figures = json.loads(proc.stdout)
+    assert figures['benchmark'] == 'infer' and figures['cameras'] == 6
+    assert figures['latency_seconds_per_frame'] > 0
+    assert figures['batch4_seconds_per_frame'] > 0
+    assert figures['parameters'] > 1e6

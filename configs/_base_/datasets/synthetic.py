@@ -1,6 +1,10 @@
 # The embedded synthetic world (hilly roads, nuScenes-like 6-camera rig at
 # 112 x 63). Generated in data_root on first use; see docs/data.md.
 data_root = 'data/synthetic'
+# Label sets of the training split that configs name: the GT (the fully
+# supervised upper bound only) and the elevation-IPM weak labels.
+train_gt_file = data_root + '/gt/train.json'
+ipm_label_file = data_root + '/labels/ipm_elevation_train.json'
 world = dict(
     terrain='hilly', rig='nuscenes', image_scale=0.07, frames=40, fps=10.0)
 scenes = dict(train=40, val=8)

@@ -1,7 +1,13 @@
 """Datasets serving the sample contract (docs/data.md), and the toy
 world."""
+from .av2_map_dataset import AV2MapDataset
 from .base_map_dataset import BaseMapDataset
+from .nuscenes_map_dataset import NuScenesMapDataset
 from .synthetic_map_dataset import SyntheticMapDataset
 from .toy_map_dataset import ToyMapDataset
+from .transforms import PackMapInputs
 
-__all__ = ['BaseMapDataset', 'SyntheticMapDataset', 'ToyMapDataset']
+__all__ = [
+    'AV2MapDataset', 'BaseMapDataset', 'NuScenesMapDataset',
+    'PackMapInputs', 'SyntheticMapDataset', 'ToyMapDataset'
+]

@@ -20,7 +20,10 @@ from typing import Optional, Sequence
 
 import numpy as np
 from mmengine.dataset import BaseDataset
+from mmengine.dist import barrier, get_rank, is_distributed
+from mmengine.logging import print_log
 
+from ..registry import LABEL_GENERATORS
 from ..structures import MAP_CLASSES, MapElements, load_map_json
 from ..utils import read_image
 from .label_checks import check_labels2d
@@ -50,6 +53,10 @@ class BaseMapDataset(BaseDataset):
         info_file (str): the info file, relative to ``data_root``.
         label_file (str, optional): a label set (map JSON) for
             ``labels3d``.
+        label_generator (dict, optional): a ``LABEL_GENERATORS`` config
+            (e.g. ``dict(type='IPMLabeler')``) that makes ``label_file``
+            from this split's 2D labels if the file does not exist yet
+            (rank 0 of a distributed run; the others wait). Resumable.
         num_points (int): points per element of ``labels3d``.
         load_images (bool): load the images (False: their paths).
         load_labels2d (bool): load the 2D labels (False: their paths).
@@ -63,6 +70,7 @@ class BaseMapDataset(BaseDataset):
                  data_root: str,
                  info_file: str,
                  label_file: Optional[str] = None,
+                 label_generator: Optional[dict] = None,
                  num_points: int = 20,
                  load_images: bool = True,
                  load_labels2d: bool = True,
@@ -79,6 +87,8 @@ class BaseMapDataset(BaseDataset):
             pipeline=list(pipeline),
             test_mode=test_mode,
             serialize_data=False)
+        if label_generator is not None:
+            self._make_label_set(label_file, label_generator)
         self.set_label_file(label_file)
         self._index = {info['token']: i for i, info in
                        enumerate(self.data_list)}
@@ -110,6 +120,25 @@ class BaseMapDataset(BaseDataset):
                     cam[key] = osp.join(self.data_root, cam[key])
         return frames
 
+    def _make_label_set(self, label_file, label_generator):
+        if label_file is None:
+            raise ValueError('label_generator needs a label_file to write')
+        if not osp.exists(label_file):
+            if get_rank() == 0:
+                # label generators import datasets: import on use
+                from ..label_generators import write_label_set
+                print_log(f'Making the label set {label_file} with '
+                          f'{label_generator} (first use)', logger='current')
+                frames = BaseMapDataset(self.data_root,
+                                        osp.abspath(self.ann_file),
+                                        load_images=False)
+                split = osp.splitext(osp.basename(self.ann_file))[0]
+                write_label_set(LABEL_GENERATORS.build(label_generator),
+                                frames, label_file, split,
+                                label_generator['type'])
+            if is_distributed():
+                barrier()
+
     def set_label_file(self, label_file: Optional[str]) -> None:
         """Serves ``labels3d`` from this label set from now on (None: no
         ``labels3d``).
@@ -137,7 +166,7 @@ class BaseMapDataset(BaseDataset):
         for cam in info['cams']:
             cams.append(
                 dict(name=cam['name'],
-                     image=read_image(cam['image'])
+                     image=_read(cam['image'], info, cam)
                      if self.load_images else cam['image'],
                      K=np.asarray(cam['K'], np.float64),
                      cam2ego=np.asarray(cam['cam2ego'], np.float64)))
@@ -155,8 +184,8 @@ class BaseMapDataset(BaseDataset):
         return sample
 
     def _labels2d(self, info, cam, image):
-        semantic = read_image(cam['semantic'], color=False)
-        instance = read_image(cam['instance'], color=False)
+        semantic = _read(cam['semantic'], info, cam, color=False)
+        instance = _read(cam['instance'], info, cam, color=False)
         if isinstance(image, np.ndarray):
             size = image.shape[1], image.shape[0]
         elif 'width' in cam and 'height' in cam:
@@ -171,3 +200,12 @@ class BaseMapDataset(BaseDataset):
 
     def prepare_data(self, idx: int):
         return self.pipeline(self.load_sample(self.get_data_info(idx)))
+
+
+def _read(path, info, cam, color=True):
+    """An image or label file of a frame's camera; errors name both."""
+    try:
+        return read_image(path, color)
+    except (FileNotFoundError, ValueError) as e:
+        raise type(e)(f'frame {info["token"]}, camera {cam["name"]}: {e}') \
+            from None

@@ -31,6 +31,8 @@ class SyntheticMapDataset(BaseMapDataset):
         scenes (dict, optional): scenes per split, default train 40, val 8.
         seed (int): the world seed.
         label_file (str, optional): a label set for ``labels3d``.
+        label_generator (dict, optional): makes ``label_file`` on first
+            use (see :class:`BaseMapDataset`).
         num_points (int): points per element of ``labels3d``.
         load_images (bool): load the images.
         load_labels2d (bool): load the 2D labels.
@@ -45,6 +47,7 @@ class SyntheticMapDataset(BaseMapDataset):
                  scenes: Optional[Dict[str, int]] = None,
                  seed: int = 0,
                  label_file: Optional[str] = None,
+                 label_generator: Optional[dict] = None,
                  num_points: int = 20,
                  load_images: bool = True,
                  load_labels2d: bool = True,
@@ -64,5 +67,6 @@ class SyntheticMapDataset(BaseMapDataset):
                 create_synthetic(data_root, settings, scenes, seed)
             if is_distributed():
                 barrier()
-        super().__init__(data_root, info_file, label_file, num_points,
-                         load_images, load_labels2d, pipeline, test_mode)
+        super().__init__(data_root, info_file, label_file, label_generator,
+                         num_points, load_images, load_labels2d, pipeline,
+                         test_mode)

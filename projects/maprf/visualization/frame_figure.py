@@ -1,22 +1,28 @@
 """One frame as a picture: the camera images with their 2D labels
 overlaid, and a bird's-eye view of the map elements (GT and, optionally,
-predictions)."""
+predictions, which are also projected into the images)."""
 from typing import Optional
 
 import matplotlib
 import numpy as np
+import torch
 
-from ..structures import MAP_CLASSES, MapJSONSample
+from ..geometry import project_points
+from ..structures import MAP_CLASSES, MapJSONSample, densify_polyline
 from ..utils import atomic_write
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib import patheffects  # noqa: E402
 
 __all__ = ['CLASS_COLOURS', 'draw_frame']
 
 #: RGB colour of each class (divider, ped_crossing, boundary).
 CLASS_COLOURS = np.array([[230, 60, 40], [40, 90, 240], [40, 200, 70]],
                          np.uint8)
+#: A dark outline that sets projected predictions off the label overlay.
+_OUTLINE = [patheffects.Stroke(linewidth=2.6, foreground='black'),
+            patheffects.Normal()]
 
 
 def _overlay(image, semantic, alpha=0.65):
@@ -35,6 +41,25 @@ def _draw_elements(ax, sample, style, label_prefix):
                 color=CLASS_COLOURS[label] / 255, lw=1.5,
                 label=None if name in drawn else f'{label_prefix}{name}')
         drawn.add(name)
+
+
+def _draw_projected(ax, sample, cam, min_depth=0.5):
+    """Elements with 3D points projected into a camera image (dashed;
+    the parts in front of the camera)."""
+    height, width = cam['image'].shape[:2]
+    for label, points in zip(sample.labels, sample.polylines):
+        if points.shape[1] < 3:
+            continue
+        dense = densify_polyline(points, 0.5)
+        uv, depth = project_points(torch.as_tensor(dense),
+                                   torch.as_tensor(cam['K']),
+                                   torch.as_tensor(cam['cam2ego']))
+        uv = uv.numpy()
+        uv[depth.numpy() < min_depth] = np.nan
+        ax.plot(uv[:, 0], uv[:, 1], '--', color=CLASS_COLOURS[label] / 255,
+                lw=1.3, path_effects=_OUTLINE)
+    ax.set_xlim(-0.5, width - 0.5)
+    ax.set_ylim(height - 0.5, -0.5)
 
 
 def _layout(cams):
@@ -61,11 +86,17 @@ def draw_frame(sample: dict, gt: Optional[MapJSONSample], out_file: str,
         gt (MapJSONSample, optional): the frame's GT elements, ego frame.
         out_file (str): the PNG to write (atomically).
         prediction (MapJSONSample, optional): predicted elements, drawn
-            dashed where their score passes ``score_threshold``.
+            dashed where their score passes ``score_threshold``, in the
+            BEV and (3D points) projected into the images.
         pc_range (tuple): perception range drawn in the BEV, metres.
         score_threshold (float): predictions below it are not drawn.
     """
     cams = sample['cams']
+    if prediction is not None:
+        keep = prediction.scores >= score_threshold
+        confident = MapJSONSample(
+            prediction.token, prediction.labels[keep],
+            [p for p, k in zip(prediction.polylines, keep) if k])
     rows = [r for r in _layout(cams) if r]
     cols = max(len(r) for r in rows)
     fig = plt.figure(figsize=(4 * cols + 3.2, 2.6 * len(rows) + 1))
@@ -78,16 +109,13 @@ def draw_frame(sample: dict, gt: Optional[MapJSONSample], out_file: str,
                                sample['labels2d'][k]['semantic']))
             ax.set_title(cams[k]['name'], fontsize=8)
             ax.axis('off')
+            if prediction is not None:
+                _draw_projected(ax, confident, cams[k])
     bev = fig.add_subplot(grid[:, cols])
     if gt is not None:
         _draw_elements(bev, gt, '-', 'GT ')
     if prediction is not None:
-        keep = prediction.scores >= score_threshold
-        _draw_elements(
-            bev,
-            MapJSONSample(prediction.token, prediction.labels[keep],
-                          [p for p, k in zip(prediction.polylines, keep)
-                           if k]), '--', 'pred ')
+        _draw_elements(bev, confident, '--', 'pred ')
     bev.add_patch(plt.Rectangle((-1.0, -1.0), 2.0, 4.5, color='0.3'))
     bev.set_xlim(pc_range[4], pc_range[1])  # y left to the left
     bev.set_ylim(pc_range[0], pc_range[3])

@@ -12,9 +12,8 @@ lane boundaries that carry paint (connected pieces of one mark type
 merged), ped crossings the outlines of the (overlap-merged) crossing
 polygons, boundaries the outline of the drivable area. Heights come from
 the ground-height surface the images are rendered on, so the 2D labels are
-exact projections of the GT. (Issue-level note: the faithful MapTRv2
-converter for training on real AV2 data lives with the AV2 dataset
-adapter.)
+exact projections of the GT. The converter of real AV2 data (after
+MapTRv2) is :mod:`projects.maprf.datasets.av2`; its readers are shared.
 """
 import os.path as osp
 from pathlib import Path
@@ -25,10 +24,12 @@ import shapely
 from scipy import ndimage
 from shapely.geometry import Polygon
 
+from ..av2.log_reader import import_av2, read_ring_rig, resample_timestamps
+from ..av2.map_extractor import overlap_groups
 from .create import GENERATOR, check_settings
 from .generator import generate_split
 from .raster import paint_world
-from .rigs import CameraRig, load_rig, scale_rig
+from .rigs import load_rig, scale_rig
 from .road_network import line_parts
 from .scene import VIEW_MARGIN, WorldSettings
 from .world import MapDescription, Marking, SceneWorld, WorldElement
@@ -53,17 +54,6 @@ _MARKS = {
 _SAMPLE_RATE = 10.0  # Hz
 
 
-def _import_av2():
-    try:
-        from av2.map.map_api import ArgoverseStaticMap
-        from av2.utils import io as av2_io
-    except ImportError as e:
-        raise ImportError(
-            'the Argoverse 2 replay needs the av2 devkit: pip install -r '
-            f'requirements/optional.txt ({e})') from None
-    return ArgoverseStaticMap, av2_io
-
-
 def _height_function(layer):
     """Bilinear ground height z(x, y), city frame, NaN cells filled with
     the nearest known height."""
@@ -86,29 +76,6 @@ def _height_function(layer):
             mode='nearest').reshape(xy.shape[:-1])
 
     return height
-
-
-def _parallel_overlaps(polygons, axes, max_angle=15.0):
-    """Groups of crossings to merge: those that overlap and run within
-    ``max_angle`` degrees of each other (crossings meeting at a corner of a
-    junction stay apart)."""
-    parent = list(range(len(polygons)))
-
-    def root(i):
-        while parent[i] != i:
-            i = parent[i]
-        return i
-
-    cos = np.cos(np.deg2rad(max_angle))
-    for i in range(len(polygons)):
-        for j in range(i + 1, len(polygons)):
-            if (abs(float(np.dot(axes[i], axes[j]))) >= cos
-                    and polygons[i].intersects(polygons[j])):
-                parent[root(j)] = root(i)
-    groups = {}
-    for i in range(len(polygons)):
-        groups.setdefault(root(i), []).append(i)
-    return list(groups.values())
 
 
 def _map_description(avm):
@@ -136,7 +103,7 @@ def _map_description(avm):
         crossings.append((c.polygon[:4, :2], np.array([-edge[1], edge[0]])))
         polygons.append(Polygon(c.polygon[:, :2]).buffer(0))
         axes.append(edge)
-    for group in _parallel_overlaps(polygons, axes):
+    for group in overlap_groups(polygons, axes):
         merged = shapely.union_all([polygons[i] for i in group])
         for polygon in shapely.get_parts(merged):
             if polygon.geom_type == 'Polygon':
@@ -155,22 +122,10 @@ def _map_description(avm):
                           curb_height=0.0), elements
 
 
-def _rig_of_log(log: Path, fallback: str, image_scale: float, av2_io):
-    calibration = log / 'calibration'
-    if not (calibration / 'intrinsics.feather').is_file():
+def _rig_of_log(log: Path, fallback: str, image_scale: float):
+    if not (log / 'calibration' / 'intrinsics.feather').is_file():
         return load_rig(fallback, image_scale)
-    intrinsics = av2_io.read_feather(calibration / 'intrinsics.feather')
-    extrinsics = av2_io.read_ego_SE3_sensor(log)
-    rings = [n for n in intrinsics['sensor_name'] if n.startswith('ring_')]
-    full = np.array([[row.width_px, row.height_px] for row in
-                     intrinsics.itertuples() if row.sensor_name in rings],
-                    float)
-    K = np.array([[[row.fx_px, 0, row.cx_px], [0, row.fy_px, row.cy_px],
-                   [0, 0, 1]] for row in intrinsics.itertuples()
-                  if row.sensor_name in rings])
-    cam2ego = np.array([extrinsics[n].transform_matrix for n in rings])
-    base = CameraRig(rings, full.astype(np.int64), K, cam2ego, 'av2-log')
-    return scale_rig(base, image_scale)
+    return scale_rig(read_ring_rig(str(log))[0], image_scale)
 
 
 def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
@@ -188,7 +143,7 @@ def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
         at 10 Hz, ``timestamps`` (T,) seconds from the log's start, and the
         ``rig``.
     """
-    ArgoverseStaticMap, av2_io = _import_av2()
+    ArgoverseStaticMap, av2_io = import_av2()
     log = Path(log_dir)
     for need in ('map', 'city_SE3_egovehicle.feather'):
         if not (log / need).exists():
@@ -200,10 +155,7 @@ def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
     except Exception as e:  # the devkit raises many kinds on bad files
         raise ValueError(f'{log}: cannot read the log with the av2 devkit '
                          f'({type(e).__name__}: {e})') from None
-    stamps = np.array(sorted(poses))
-    wanted = np.arange(stamps[0], stamps[-1], 1e9 / _SAMPLE_RATE)
-    picked = stamps[np.unique(np.searchsorted(stamps, wanted).clip(
-        0, len(stamps) - 1))]
+    picked = resample_timestamps(np.array(sorted(poses)), _SAMPLE_RATE)
     ego2global = np.array([poses[t].transform_matrix for t in picked])
     try:
         height_fn = _height_function(avm.raster_ground_height_layer)
@@ -226,7 +178,7 @@ def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
                       sky_zenith=[0.35, 0.52, 0.82], sun=[0.4, 0.3, 0.866])
     world = SceneWorld(raster, elements, np.zeros((0, 7)), np.zeros((0, 3)),
                        appearance)
-    rig = _rig_of_log(log, settings.rig, settings.image_scale, av2_io)
+    rig = _rig_of_log(log, settings.rig, settings.image_scale)
     return world, ego2global, (picked - picked[0]) / 1e9, rig
 
 

@@ -28,7 +28,8 @@ def check_settings(root: str, meta: dict) -> None:
         raise ValueError(f'{path}: not valid JSON ({e}); a truncated file? '
                          'Delete the data root to start over') from None
     meta = json.loads(json.dumps(meta))  # tuples as JSON stores them
-    keys = [k for k in ('generator', 'settings', 'seed', 'scenes', 'logs')
+    keys = [k for k in ('generator', 'version', 'settings', 'seed', 'scenes',
+                        'logs')
             if k in meta]
     if any(existing.get(k) != meta.get(k) for k in keys):
         raise ValueError(

@@ -33,7 +33,7 @@ from .rigs import CameraRig
 from .scene import WorldSettings
 
 __all__ = ['frame_elements', 'write_scene', 'assemble_split',
-           'generate_split']
+           'generate_split', 'neighbour_frames', 'scene_done']
 
 SPLIT_IDS = {'train': 0, 'val': 1, 'test': 2}
 #: Shorter GT pieces (XY) are dropped, metres.
@@ -69,7 +69,7 @@ def _write_png(path, array):
         raise OSError(f'could not write {path}')
 
 
-def _neighbours(timestamps, offsets):
+def neighbour_frames(timestamps, offsets) -> list:
     """Per frame and offset, the frame nearest to t + offset within the
     scene on that side (at least a quarter of the offset away), or
     None."""
@@ -114,7 +114,7 @@ def write_scene(root: str, split: str, scene: str, world, rig: CameraRig,
         raise ValueError(f'scene {scene}: more than 65535 map elements; '
                          'instance masks are 16-bit PNGs')
     renderer = Renderer(world, rig)
-    neighbours = _neighbours(timestamps, settings.neighbour_offsets)
+    neighbours = neighbour_frames(timestamps, settings.neighbour_offsets)
     frames, gt = [], []
     for f, (pose, stamp) in enumerate(zip(ego2global, timestamps)):
         token = f'{scene}/{f:03d}'
@@ -163,7 +163,9 @@ def write_scene(root: str, split: str, scene: str, world, rig: CameraRig,
     shutil.rmtree(trash, ignore_errors=True)
 
 
-def _scene_done(root, split, scene):
+def scene_done(root: str, split: str, scene: str) -> bool:
+    """Whether a scene of a split was written completely (frames and GT
+    part)."""
     return (osp.isfile(osp.join(root, split, scene, 'frames.json'))
             and osp.isfile(osp.join(root, 'gt', 'parts', split,
                                     f'{scene}.json')))
@@ -216,7 +218,7 @@ def generate_split(root: str, split: str, scene_names: List[str],
         with atomic_write(meta_path) as f:
             json.dump(meta, f, indent=1)
     todo = [i for i, name in enumerate(scene_names)
-            if not _scene_done(root, split, name)]
+            if not scene_done(root, split, name)]
     for i in tqdm(todo, desc=f'{split} scenes', disable=not progress,
                   unit='scene'):
         world, poses, stamps, seed, rig = make_scene(i)

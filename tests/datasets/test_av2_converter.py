@@ -1,0 +1,255 @@
+"""Converting the real AV2 fixture log without images: info and GT files
+in the sample contract, projected 2D labels where the drivable area
+projects, neighbours, resuming, split files and bad input."""
+import json
+import os
+import os.path as osp
+import shutil
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import shapely
+import torch
+
+pytest.importorskip('av2')
+
+from projects.maprf.datasets.av2 import (  # noqa: E402
+    AV2Settings, convert_av2)
+from projects.maprf.geometry import project_points  # noqa: E402
+from projects.maprf.structures import load_map_json  # noqa: E402
+
+LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'
+
+PC_RANGE = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
+
+
+def _settings(has_lidar, **kwargs):
+    frames = {} if has_lidar else dict(frames_from='poses', max_frames=2)
+    return AV2Settings(images=False, **dict(frames, **kwargs))
+
+
+@pytest.fixture(scope='module')
+def converted(av2_root, tmp_path_factory):
+    root, has_lidar = av2_root
+    out = str(tmp_path_factory.mktemp('av2_out'))
+    summary = convert_av2(root, out, _settings(has_lidar, image_scale=0.2),
+                          progress=False)
+    return out, summary
+
+
+def test_info_and_gt_files(converted):
+    out, summary = converted
+    assert summary == {'val': dict(logs=1, frames=2, discarded=0)}
+    with open(osp.join(out, 'infos', 'val.json')) as f:
+        frames = json.load(f)['frames']
+    frame = frames[0]
+    assert frame['token'] == f'{LOG_ID}/000' and frame['scene'] == LOG_ID
+    assert set(frame) == {'token', 'scene', 'frame_index', 'timestamp',
+                          'ego2global', 'cams', 'neighbours'}
+    assert set(frame['neighbours']) == {'-2.0', '2.0'}
+    assert [c['name'] for c in frame['cams']][:3] == [
+        'ring_front_center', 'ring_front_right', 'ring_front_left']
+    cam = frame['cams'][0]
+    assert (cam['width'], cam['height']) == (310, 410)  # portrait, x 0.2
+    assert cam['image'] == f'val/{LOG_ID}/000/ring_front_center.jpg'
+    assert not osp.exists(osp.join(out, cam['image']))  # --no-images
+    gt = load_map_json(osp.join(out, 'gt', 'val.json'))
+    assert list(gt.samples) == [f['token'] for f in frames]
+    for sample in gt.samples.values():
+        counts = np.bincount(sample.labels, minlength=3)
+        # a junction: painted lines, crossings and curbs all around
+        assert counts[0] >= 2 and counts[1] >= 2 and counts[2] >= 2
+        points = np.concatenate(sample.polylines)
+        assert (points[:, :3].min(0) >= np.array(PC_RANGE[:3]) - 1e-6).all()
+        assert (points[:, :3].max(0) <= np.array(PC_RANGE[3:]) + 1e-6).all()
+        for label, line in zip(sample.labels, sample.polylines):
+            if label == 1 and np.abs(line[:, :2]).max() < 14:
+                assert np.allclose(line[0], line[-1])  # a whole crossing
+
+
+def test_instance_ids_are_consistent(converted):
+    out, _ = converted
+    with open(osp.join(out, 'infos', 'val.json')) as f:
+        frames = json.load(f)['frames']
+    owner = {}
+    for frame in frames:
+        for cam in frame['cams']:
+            semantic = cv2.imread(osp.join(out, cam['semantic']), -1)
+            instance = cv2.imread(osp.join(out, cam['instance']), -1)
+            assert semantic.dtype == np.uint8 and instance.dtype == np.uint16
+            assert semantic.shape == (cam['height'], cam['width'])
+            assert ((semantic == 255) == (instance == 0)).all()
+            for i, c in set(zip(instance[instance > 0].tolist(),
+                                semantic[instance > 0].tolist())):
+                assert owner.setdefault(i, c) == c
+    assert len(owner) >= 8 and set(owner.values()) == {0, 1, 2}
+
+
+def _ground_grid(av2_root, frame):
+    """Ego-frame points of the ground-height surface under a 5 cm grid
+    around the ego, and whether each is in the drivable area."""
+    from av2.map.map_api import ArgoverseStaticMap
+    avm = ArgoverseStaticMap.from_map_dir(
+        Path(av2_root, 'val', LOG_ID, 'map'), build_raster=True)
+    area = shapely.union_all([shapely.Polygon(a.xyz[:, :2]).buffer(0)
+                              for a in avm.vector_drivable_areas.values()])
+    x, y = np.meshgrid(np.arange(-30, 30, 0.05), np.arange(-15, 15, 0.05))
+    ego = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
+    pose = np.array(frame['ego2global'])
+    city = ego @ pose[:3, :3].T + pose[:3, 3]
+    city[:, 2] = avm.raster_ground_height_layer.get_ground_height_at_xy(city)
+    city = city[np.isfinite(city[:, 2])]
+    inside = shapely.contains_xy(area, city[:, 0], city[:, 1])
+    return (city - pose[:3, 3]) @ pose[:3, :3], inside
+
+
+def _drivable_masks(ego, inside, cam):
+    """Pixels where the drivable area and the area outside it project."""
+    uv, depth = project_points(
+        torch.from_numpy(ego), torch.tensor(cam['K'], dtype=torch.float64),
+        torch.tensor(cam['cam2ego'], dtype=torch.float64))
+    uv, depth = np.round(uv.numpy()).astype(int), depth.numpy()
+    w, h = cam['width'], cam['height']
+    ok = ((depth > 1) & (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0)
+          & (uv[:, 1] < h))
+    masks = []
+    for where in (inside, ~inside):
+        mask = np.zeros((h, w), np.uint8)
+        mask[uv[ok & where, 1], uv[ok & where, 0]] = 1
+        masks.append(cv2.dilate(mask, np.ones((7, 7), np.uint8)) > 0)
+    return masks
+
+
+def test_boundaries_land_where_the_drivable_area_ends(av2_root, converted):
+    out, _ = converted
+    with open(osp.join(out, 'infos', 'val.json')) as f:
+        frame = json.load(f)['frames'][0]
+    ego, inside = _ground_grid(av2_root[0], frame)
+    checked = 0
+    for cam in frame['cams']:
+        semantic = cv2.imread(osp.join(out, cam['semantic']), -1)
+        boundary = semantic == 2
+        if boundary.sum() < 100:
+            continue
+        road, off_road = _drivable_masks(ego, inside, cam)
+        edge = road & off_road
+        # the boundary labels lie on the projected edge of the road ...
+        assert edge[boundary].mean() > 0.9, cam['name']
+        # ... which is a small part of the image
+        assert edge.mean() < 0.1
+        checked += 1
+    assert checked >= 5
+
+
+def test_neighbours_and_resuming(av2_root, tmp_path):
+    root, _ = av2_root
+    out = str(tmp_path / 'out')
+    settings = AV2Settings(images=False, image_scale=0.05,
+                           frames_from='poses', frame_stride=5)
+    convert_av2(root, out, settings, progress=False)
+    with open(osp.join(out, 'infos', 'val.json')) as f:
+        frames = json.load(f)['frames']
+    assert len(frames) == 32  # 16 s at 2 Hz
+    stamps = {f['token']: f['timestamp'] for f in frames}
+    middle = frames[16]
+    for offset, token in middle['neighbours'].items():
+        assert abs(stamps[token] - middle['timestamp'] - float(offset)) < 0.3
+    assert frames[0]['neighbours']['-2.0'] is None
+    part = osp.join(out, 'val', LOG_ID, 'frames.json')
+    before = os.stat(part).st_mtime_ns
+    convert_av2(root, out, settings, progress=False)  # finished: skipped
+    assert os.stat(part).st_mtime_ns == before
+    with pytest.raises(ValueError, match='other world settings'):
+        convert_av2(root, out, AV2Settings(images=False), progress=False)
+
+
+def test_split_file(av2_root, tmp_path):
+    root, has_lidar = av2_root
+    split_file = str(tmp_path / 'split.json')
+    with open(split_file, 'w') as f:
+        json.dump({'train_geo': [LOG_ID]}, f)
+    out = str(tmp_path / 'out')
+    convert_av2(root, out, _settings(has_lidar, image_scale=0.05),
+                split_file, progress=False)
+    assert osp.isfile(osp.join(out, 'infos', 'train_geo.json'))
+    assert osp.isfile(osp.join(out, 'gt', 'train_geo.json'))
+    assert not osp.exists(osp.join(out, 'infos', 'val.json'))
+    with open(split_file, 'w') as f:
+        json.dump({'0000-missing-log': 'val'}, f)
+    with pytest.raises(FileNotFoundError, match='0000-missing-log'):
+        convert_av2(root, out, AV2Settings(images=False), split_file)
+    with open(split_file, 'w') as f:
+        f.write('{"truncated": ')
+    with pytest.raises(ValueError, match='not a JSON split file') as info:
+        convert_av2(root, out, AV2Settings(images=False), split_file)
+    assert split_file in str(info.value)
+
+
+def test_bad_logs_leave_nothing_behind(av2_root, tmp_path):
+    source = osp.join(av2_root[0], 'val', LOG_ID)
+    root = tmp_path / 'root'
+    log = str(root / 'val' / LOG_ID)
+    shutil.copytree(source, log)
+    out = str(tmp_path / 'out')
+    settings = _settings(av2_root[1], image_scale=0.05)
+    broken = osp.join(log, 'calibration', 'egovehicle_SE3_sensor.feather')
+    with open(broken, 'wb') as f:
+        f.write(b'\x00' * 64)
+    with pytest.raises(ValueError, match='cannot read') as info:
+        convert_av2(str(root), out, settings, progress=False)
+    assert broken in str(info.value)
+    assert not osp.exists(out) or os.listdir(out) in ([], ['val'])
+    if osp.isdir(osp.join(out, 'val')):
+        assert os.listdir(osp.join(out, 'val')) == []
+    shutil.copy(osp.join(source, 'calibration',
+                         'egovehicle_SE3_sensor.feather'), broken)
+    shutil.rmtree(osp.join(log, 'map'))
+    with pytest.raises(FileNotFoundError, match='log_map_archive'):
+        convert_av2(str(root), out, settings, progress=False)
+    shutil.copytree(osp.join(source, 'map'), osp.join(log, 'map'))
+    with pytest.raises(FileNotFoundError, match='no camera images') as info:
+        convert_av2(str(root), str(tmp_path / 'img'),
+                    AV2Settings(frames_from='poses', max_frames=2),
+                    progress=False)
+    assert osp.join(log, 'sensors', 'cameras', 'ring_front_center') in str(
+        info.value)
+    assert not osp.exists(tmp_path / 'img' / 'meta.json')
+
+
+def test_camera_images_are_matched(av2_root, tmp_path):
+    from projects.maprf.datasets.av2 import (RING_CAMERAS, read_poses,
+                                             resample_timestamps)
+    source = osp.join(av2_root[0], 'val', LOG_ID)
+    log = tmp_path / 'root' / 'val' / LOG_ID
+    os.makedirs(log)
+    for name in ('calibration', 'map', 'city_SE3_egovehicle.feather'):
+        os.symlink(osp.join(source, name), log / name)
+    stamps = resample_timestamps(read_poses(str(log))[0], 10.0)[:3]
+    for k, name in enumerate(RING_CAMERAS):
+        os.makedirs(log / 'sensors' / 'cameras' / name)
+        size = (2048, 1550) if k else (1550, 2048)
+        image = np.full((size[1], size[0], 3), 40 * k, np.uint8)
+        # the third frame's side camera is 40 ms late: out of sync
+        for f, t in enumerate(stamps):
+            late = 40 if f == 2 and name == 'ring_side_left' else 10
+            cv2.imwrite(str(log / 'sensors' / 'cameras' / name /
+                            f'{t + late * 1000000}.jpg'), image)
+    for scale, linked in ((1.0, True), (0.05, False)):
+        out = str(tmp_path / f'out{scale}')
+        summary = convert_av2(
+            str(tmp_path / 'root'), out,
+            AV2Settings(image_scale=scale, frames_from='poses',
+                        max_frames=3, undistort=not linked),
+            progress=False)
+        assert summary['val']['frames'] == 2
+        assert summary['val']['discarded'] == 1
+        with open(osp.join(out, 'infos', 'val.json')) as f:
+            cam = json.load(f)['frames'][1]['cams'][2]
+        path = osp.join(out, cam['image'])
+        assert osp.islink(path) == linked
+        image = cv2.imread(path)
+        assert image.shape == (cam['height'], cam['width'], 3)
+        assert abs(int(image[image.shape[0] // 2, image.shape[1] // 2, 0])
+                   - 80) <= 2
