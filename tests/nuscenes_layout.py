@@ -1,6 +1,6 @@
-"""A nuScenes dataset root around the real scene-0061 keyframe (shared
-fixture, read-only; everything is linked or written into a temporary
-folder):
+"""A nuScenes dataset root around the real scene-0061 keyframe
+(``tests/data/nuscenes``, read-only; everything is linked or written into
+a temporary folder):
 
 - ``samples`` -> the fixture's 6 camera images and LiDAR sweep;
 - ``v1.0-mini/``: the fixture's tables plus a ``log.json`` (the fixture
@@ -17,12 +17,11 @@ import os
 import os.path as osp
 
 import numpy as np
-import pytest
 import shapely
 from pyquaternion import Quaternion
 
 REPO = osp.dirname(osp.dirname(osp.abspath(__file__)))
-FIXTURE = osp.join(REPO, '..', 'shared', 'data', 'real', 'nuscenes')
+FIXTURE = osp.join(REPO, 'tests', 'data', 'nuscenes')
 KEYFRAME = osp.join(FIXTURE, 'scene-0061-keyframe')
 DRIVABLE = osp.join(FIXTURE, 'maps', 'drivable_area',
                     'onenorth_drivable_area.json')
@@ -117,15 +116,12 @@ def map_expansion(pose, drivable):
 
 
 def make_nuscenes_root(dest):
-    """Builds the root in ``dest`` (module docstring); skips the test
-    without the shared fixture.
+    """Builds the root in ``dest`` (module docstring).
 
     Returns:
         dict: ``root`` (str), ``ego2global`` (4, 4) and ``drivable`` (the
         real drivable area within 100 m, shapely, global frame).
     """
-    if not (osp.isdir(KEYFRAME) and osp.isfile(DRIVABLE)):
-        pytest.skip('no nuScenes fixture (shared/data/real/nuscenes)')
     dest = str(dest)
     os.symlink(osp.abspath(osp.join(KEYFRAME, 'original')),
                osp.join(dest, 'samples'))

@@ -2,7 +2,8 @@
 
     python tools/make_labels.py ipm --data DIR --split train
         [--mode flat|elevation] [--surface trajectory|plane]
-        [--ground-height H] [--options KEY=VALUE ...] --out LABELS.json
+        [--ground-height H] [--labels2d DIR] [--options KEY=VALUE ...]
+        --out LABELS.json
 
 ``ipm``: weak labels by inverse perspective mapping (IPMLabeler; paper,
 Sec. III-A). Only the 2D labels, calibration and poses are read: the GT
@@ -43,6 +44,8 @@ def parse_args(argv=None):
     ipm.add_argument('--ground-height', type=float, default=0.0,
                      help="the ground's z in the ego frame, metres (about "
                      '-0.33 for Argoverse 2)')
+    ipm.add_argument('--labels2d', help="a folder of users' own 2D labels "
+                     'to read instead of the info file\'s (docs/data.md)')
     ipm.add_argument('--options', nargs='+', action=DictAction, default={},
                      help='other IPMLabeler arguments, KEY=VALUE')
     ipm.add_argument('--out', required=True, help='the label set to write')
@@ -59,7 +62,8 @@ def main(argv=None):
         labeler = LABEL_GENERATORS.build(cfg)
         dataset = BaseMapDataset(args.data,
                                  osp.join('infos', f'{args.split}.json'),
-                                 load_images=False)
+                                 load_images=False,
+                                 labels2d_dir=args.labels2d)
     except (TypeError, ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     finished = glob.glob(osp.join(args.out + '.partial', '*.scene.json'))

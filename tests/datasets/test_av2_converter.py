@@ -25,16 +25,15 @@ LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'
 PC_RANGE = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
 
 
-def _settings(has_lidar, **kwargs):
-    frames = {} if has_lidar else dict(frames_from='poses', max_frames=2)
-    return AV2Settings(images=False, **dict(frames, **kwargs))
+def _settings(**kwargs):
+    return AV2Settings(images=False, **kwargs)
 
 
 @pytest.fixture(scope='module')
 def converted(av2_root, tmp_path_factory):
-    root, has_lidar = av2_root
+    root = av2_root
     out = str(tmp_path_factory.mktemp('av2_out'))
-    summary = convert_av2(root, out, _settings(has_lidar, image_scale=0.2),
+    summary = convert_av2(root, out, _settings(image_scale=0.2),
                           progress=False)
     return out, summary
 
@@ -126,7 +125,7 @@ def test_boundaries_land_where_the_drivable_area_ends(av2_root, converted):
     out, _ = converted
     with open(osp.join(out, 'infos', 'val.json')) as f:
         frame = json.load(f)['frames'][0]
-    ego, inside = _ground_grid(av2_root[0], frame)
+    ego, inside = _ground_grid(av2_root, frame)
     checked = 0
     for cam in frame['cams']:
         semantic = cv2.imread(osp.join(out, cam['semantic']), -1)
@@ -144,7 +143,7 @@ def test_boundaries_land_where_the_drivable_area_ends(av2_root, converted):
 
 
 def test_neighbours_and_resuming(av2_root, tmp_path):
-    root, _ = av2_root
+    root = av2_root
     out = str(tmp_path / 'out')
     settings = AV2Settings(images=False, image_scale=0.05,
                            frames_from='poses', frame_stride=5)
@@ -166,12 +165,12 @@ def test_neighbours_and_resuming(av2_root, tmp_path):
 
 
 def test_split_file(av2_root, tmp_path):
-    root, has_lidar = av2_root
+    root = av2_root
     split_file = str(tmp_path / 'split.json')
     with open(split_file, 'w') as f:
         json.dump({'train_geo': [LOG_ID]}, f)
     out = str(tmp_path / 'out')
-    convert_av2(root, out, _settings(has_lidar, image_scale=0.05),
+    convert_av2(root, out, _settings(image_scale=0.05),
                 split_file, progress=False)
     assert osp.isfile(osp.join(out, 'infos', 'train_geo.json'))
     assert osp.isfile(osp.join(out, 'gt', 'train_geo.json'))
@@ -188,12 +187,12 @@ def test_split_file(av2_root, tmp_path):
 
 
 def test_bad_logs_leave_nothing_behind(av2_root, tmp_path):
-    source = osp.join(av2_root[0], 'val', LOG_ID)
+    source = osp.join(av2_root, 'val', LOG_ID)
     root = tmp_path / 'root'
     log = str(root / 'val' / LOG_ID)
     shutil.copytree(source, log)
     out = str(tmp_path / 'out')
-    settings = _settings(av2_root[1], image_scale=0.05)
+    settings = _settings(image_scale=0.05)
     broken = osp.join(log, 'calibration', 'egovehicle_SE3_sensor.feather')
     with open(broken, 'wb') as f:
         f.write(b'\x00' * 64)
@@ -221,7 +220,7 @@ def test_bad_logs_leave_nothing_behind(av2_root, tmp_path):
 def test_camera_images_are_matched(av2_root, tmp_path):
     from projects.maprf.datasets.av2 import (RING_CAMERAS, read_poses,
                                              resample_timestamps)
-    source = osp.join(av2_root[0], 'val', LOG_ID)
+    source = osp.join(av2_root, 'val', LOG_ID)
     log = tmp_path / 'root' / 'val' / LOG_ID
     os.makedirs(log)
     for name in ('calibration', 'map', 'city_SE3_egovehicle.feather'):

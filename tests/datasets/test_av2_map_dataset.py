@@ -18,11 +18,9 @@ LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'
 
 @pytest.fixture(scope='module')
 def data_root(av2_root, tmp_path_factory):
-    root, has_lidar = av2_root
     out = str(tmp_path_factory.mktemp('av2_dataset'))
-    frames = {} if has_lidar else dict(frames_from='poses', max_frames=2)
-    convert_av2(root, out, AV2Settings(images=False, image_scale=0.05,
-                                       **frames), progress=False)
+    convert_av2(av2_root, out, AV2Settings(images=False, image_scale=0.05),
+                progress=False)
     with open(osp.join(out, 'infos', 'val.json')) as f:
         for frame in json.load(f)['frames']:
             for cam in frame['cams']:  # placeholder images

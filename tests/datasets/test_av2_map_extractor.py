@@ -17,7 +17,7 @@ from projects.maprf.datasets.av2 import (  # noqa: E402
 
 @pytest.fixture(scope='module')
 def avm(av2_log):
-    return read_vector_map(av2_log[0])
+    return read_vector_map(av2_log)
 
 
 def test_elements_of_the_real_map(avm):
@@ -75,7 +75,7 @@ def test_overlap_groups():
 
 def test_bad_input_names_the_file(av2_log, tmp_path):
     log = str(tmp_path / 'log')
-    shutil.copytree(av2_log[0], log,
+    shutil.copytree(av2_log, log,
                     ignore=shutil.ignore_patterns('sensors'))
     rig, distortion = read_ring_rig(log, RING_CAMERAS)
     assert rig.names == list(RING_CAMERAS) and distortion.shape == (7, 3)

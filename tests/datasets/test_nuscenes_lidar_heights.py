@@ -5,7 +5,6 @@ plane (or z = 0) without any; and the real sweep's ground."""
 import os.path as osp
 
 import numpy as np
-import pytest
 from nuscenes_layout import KEYFRAME
 
 from projects.maprf.datasets.nuscenes import (SOURCES, GroundHeights,
@@ -72,8 +71,6 @@ def test_real_sweep_ground():
     1.84 m below the sensor (its mounting height above the ego origin)."""
     path = osp.join(KEYFRAME, 'original', 'LIDAR_TOP', 'n015-2018-07-24-'
                     '11-22-45+0800__LIDAR_TOP__1532402927647951.pcd.bin')
-    if not osp.isfile(path):
-        pytest.skip('no nuScenes fixture')
     points = load_sweep(path)
     assert points.shape == (34688, 3)
     plane = fit_ground_plane(points[np.hypot(*points[:, :2].T) < 20])

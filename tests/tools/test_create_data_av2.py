@@ -11,12 +11,7 @@ LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'
 
 
 def _fixture_log(repo_root):
-    for source in (osp.join(repo_root, '..', 'shared', 'data', 'real', 'av2',
-                            'sensor', 'val', LOG_ID),
-                   osp.join(repo_root, 'tests', 'data', 'av2', LOG_ID)):
-        if osp.isdir(source):
-            return osp.abspath(source)
-    pytest.skip('no Argoverse 2 fixture log')
+    return osp.join(repo_root, 'tests', 'data', 'av2', LOG_ID)
 
 
 def tool(repo_root, *args):

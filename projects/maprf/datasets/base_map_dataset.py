@@ -60,6 +60,10 @@ class BaseMapDataset(BaseDataset):
         num_points (int): points per element of ``labels3d``.
         load_images (bool): load the images (False: their paths).
         load_labels2d (bool): load the 2D labels (False: their paths).
+        labels2d_dir (str, optional): a folder of 2D labels read instead
+            of the info file's (users' own): per frame and camera
+            ``<labels2d_dir>/<token>/<camera>_semantic.png`` and
+            ``..._instance.png`` (docs/data.md); every file must exist.
         pipeline (Sequence): transforms applied to each sample.
         test_mode (bool): mmengine's test mode.
     """
@@ -74,8 +78,10 @@ class BaseMapDataset(BaseDataset):
                  num_points: int = 20,
                  load_images: bool = True,
                  load_labels2d: bool = True,
+                 labels2d_dir: Optional[str] = None,
                  pipeline: Sequence = (),
                  test_mode: bool = False):
+        self.labels2d_dir = labels2d_dir
         self.num_points = num_points
         self.load_images = load_images
         self.load_labels2d = load_labels2d
@@ -118,6 +124,8 @@ class BaseMapDataset(BaseDataset):
                         f'{cam.get("name", "?")} lacks {missing}')
                 for key in ('image', 'semantic', 'instance'):
                     cam[key] = osp.join(self.data_root, cam[key])
+        if self.labels2d_dir is not None:
+            _use_labels2d_dir(frames, self.labels2d_dir)
         return frames
 
     def _make_label_set(self, label_file, label_generator):
@@ -131,7 +139,8 @@ class BaseMapDataset(BaseDataset):
                           f'{label_generator} (first use)', logger='current')
                 frames = BaseMapDataset(self.data_root,
                                         osp.abspath(self.ann_file),
-                                        load_images=False)
+                                        load_images=False,
+                                        labels2d_dir=self.labels2d_dir)
                 split = osp.splitext(osp.basename(self.ann_file))[0]
                 write_label_set(LABEL_GENERATORS.build(label_generator),
                                 frames, label_file, split,
@@ -209,3 +218,20 @@ def _read(path, info, cam, color=True):
     except (FileNotFoundError, ValueError) as e:
         raise type(e)(f'frame {info["token"]}, camera {cam["name"]}: {e}') \
             from None
+
+
+def _use_labels2d_dir(frames, folder):
+    """Points every camera's 2D labels into ``folder``; all must exist."""
+    missing = []
+    for frame in frames:
+        for cam in frame['cams']:
+            stem = osp.join(folder, frame['token'], cam['name'])
+            cam['semantic'] = f'{stem}_semantic.png'
+            cam['instance'] = f'{stem}_instance.png'
+            missing += [p for p in (cam['semantic'], cam['instance'])
+                        if not osp.isfile(p)]
+    if missing:
+        raise FileNotFoundError(
+            f'{len(missing)} 2D label files missing in {folder}, e.g. '
+            f'{missing[:3]} (expected <token>/<camera>_semantic.png and '
+            '_instance.png per frame and camera)')

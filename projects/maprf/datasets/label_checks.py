@@ -1,11 +1,11 @@
 """Checks of a camera's 2D labels (the synthetic world's, the real datasets'
 projected ones and users' own), so that bad label files fail on load with
 an error that names them."""
-from typing import Optional, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-__all__ = ['check_labels2d', 'NO_CLASS']
+__all__ = ['check_labels2d', 'SceneInstanceCheck', 'NO_CLASS']
 
 NO_CLASS = 255
 
@@ -50,3 +50,39 @@ def check_labels2d(semantic: np.ndarray, instance: np.ndarray,
         shared = ids[counts > 1][:5].tolist()
         raise ValueError(f'{where}: instance ids {shared} are used by more '
                          f'than one class')
+
+
+class SceneInstanceCheck:
+    """Checks across frames that each instance id of a scene keeps one
+    class (an id names one element in every frame and camera of its
+    scene). Feed it every camera's labels; read ``problems``.
+    """
+
+    def __init__(self):
+        self._seen: Dict[Tuple[str, int], Tuple[int, str]] = {}
+        self.problems: List[str] = []
+        self.instances = 0
+
+    def add(self, scene: str, semantic: np.ndarray, instance: np.ndarray,
+            where: str) -> None:
+        """Adds one camera's labels.
+
+        Args:
+            scene (str): the frame's scene.
+            semantic (ndarray): (H, W) uint8 class ids.
+            instance (ndarray): (H, W) integer instance ids (0 none).
+            where (str): the frame and camera, for messages.
+        """
+        owned = (semantic != NO_CLASS) & (instance > 0)
+        pairs = np.unique(np.stack([instance[owned].astype(np.int64),
+                                    semantic[owned].astype(np.int64)], 1),
+                          axis=0)
+        for instance_id, label in pairs.tolist():
+            key = (scene, instance_id)
+            first = self._seen.setdefault(key, (label, where))
+            if first[1] == where:
+                self.instances += 1
+            elif first[0] != label:
+                self.problems.append(
+                    f'scene {scene}: instance {instance_id} is class '
+                    f'{first[0]} in {first[1]} but {label} in {where}')

@@ -15,7 +15,7 @@ class NuScenesMapDataset(BaseMapDataset):
     (keyframes, 2 Hz), tokens ``<scene>/<frame>``, e.g.
     ``scene-0061/000``. Every other keyword argument (``label_file``,
     ``label_generator``, ``num_points``, ``load_images``,
-    ``load_labels2d``, ``pipeline``, ``test_mode``) is
+    ``load_labels2d``, ``labels2d_dir``, ``pipeline``, ``test_mode``) is
     :class:`BaseMapDataset`'s.
 
     Args:

@@ -36,6 +36,8 @@ class SyntheticMapDataset(BaseMapDataset):
         num_points (int): points per element of ``labels3d``.
         load_images (bool): load the images.
         load_labels2d (bool): load the 2D labels.
+        labels2d_dir (str, optional): users' own 2D labels, read instead
+            (see :class:`BaseMapDataset`).
         pipeline (Sequence): transforms.
         test_mode (bool): mmengine's test mode.
     """
@@ -51,6 +53,7 @@ class SyntheticMapDataset(BaseMapDataset):
                  num_points: int = 20,
                  load_images: bool = True,
                  load_labels2d: bool = True,
+                 labels2d_dir: Optional[str] = None,
                  pipeline=(),
                  test_mode: bool = False):
         scenes = dict(scenes or dict(train=40, val=8))
@@ -68,5 +71,5 @@ class SyntheticMapDataset(BaseMapDataset):
             if is_distributed():
                 barrier()
         super().__init__(data_root, info_file, label_file, label_generator,
-                         num_points, load_images, load_labels2d, pipeline,
-                         test_mode)
+                         num_points, load_images, load_labels2d,
+                         labels2d_dir, pipeline, test_mode)
