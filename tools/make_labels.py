@@ -71,7 +71,7 @@ def main(argv=None):
         print(f'resuming: {len(finished)} scenes done in {args.out}.partial')
     try:
         stats = write_label_set(labeler, dataset, args.out, args.split,
-                                args.generator, progress=not args.quiet)
+                                progress=not args.quiet)
     except (ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     seconds, fresh = stats['seconds'], stats['fresh']

@@ -5,8 +5,9 @@ mAP (BEV and 3D) at each validation against the training minutes so far.
 
 (or a saved console log: ``--year`` then gives the year it omits).
 Training minutes run from the start of the training loop ("Checkpoints
-will be saved") to the end of each validated epoch, minus the time spent
-in the validation passes before it. Prints one JSON line per validation.
+will be saved") to the end of each validated epoch (its last logged
+iteration), minus the time spent in the validation passes before it.
+Prints one JSON line per validation.
 """
 import argparse
 import datetime
@@ -38,7 +39,7 @@ def learning_curve(lines, year: int) -> list:
         if start is None and 'Checkpoints will be saved' in line:
             start = time
         end = _EPOCH_END.search(line)
-        if end and end.group(2) == end.group(3):
+        if end:  # the last logged iteration stands for the epoch's end
             epoch_end[int(end.group(1))] = time
         val = _VAL.search(line)
         if val and start is not None:

@@ -1,5 +1,5 @@
 """The learning curve read from a log: training minutes without the
-validation passes."""
+validation passes, also when an epoch's last iteration is not logged."""
 import json
 import subprocess
 import sys
@@ -13,6 +13,9 @@ chamfer/bev/mAP: 0.2000  chamfer/3d/mAP: 0.1500
 2026/12/13 20:07:00 - mmengine - INFO - Epoch(train) [2][40/40]  loss: 1
 2026/12/13 20:07:30 - mmengine - INFO - Epoch(val) [2][8/8]    \
 chamfer/bev/mAP: 0.4000  chamfer/3d/mAP: 0.3500
+2026/12/13 20:09:30 - mmengine - INFO - Epoch(train) [3][20/30]  loss: 1
+2026/12/13 20:10:00 - mmengine - INFO - Epoch(val) [3][8/8]    \
+chamfer/bev/mAP: 0.5000  chamfer/3d/mAP: 0.4500
 """
 
 
@@ -26,4 +29,6 @@ def test_curve_without_validation_time(repo_root, tmp_path):
     assert points == [
         dict(epoch=1, minutes=3.0, mAP_bev=0.2, mAP_3d=0.15),
         dict(epoch=2, minutes=6.0, mAP_bev=0.4, mAP_3d=0.35),
+        # the epoch's last iteration (30) is not logged: its last line counts
+        dict(epoch=3, minutes=8.0, mAP_bev=0.5, mAP_3d=0.45),
     ]

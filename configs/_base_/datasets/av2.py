@@ -1,6 +1,9 @@
 # Argoverse 2 (sensor dataset), converted by `tools/create_data.py av2`
 # (docs/datasets.md): 7 ring cameras, resized to one size for batching
-# (MapQR's 0.3 scale of 2048 x 1550), frames at the LiDAR sweeps.
+# (MapQR's 0.3 scale of 2048 x 1550), frames at the LiDAR sweeps. The
+# portrait front-centre camera (1550 x 2048) is squeezed to the same size
+# (its intrinsics scaled to match: the geometry stays right, its aspect
+# does not).
 data_root = 'data/av2'
 train_gt_file = data_root + '/gt/train.json'
 ipm_label_file = data_root + '/labels/ipm_elevation_train.json'

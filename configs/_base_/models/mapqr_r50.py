@@ -2,12 +2,14 @@
 # 256 channels), a 3-layer BEVFormer encoder with height-kernel attention on
 # a 100 x 200 BEV grid (0.3 m), 100 instance queries of 20 3D points, 6
 # scatter-and-gather decoder layers, BEV and PV segmentation heads.
+# Not here (yet): MapTRv2's one-to-many query group (MapQR: 100 + 600
+# queries, GT repeated 6 times) and GridMask augmentation.
 pc_range = [-30.0, -15.0, -5.0, 30.0, 15.0, 3.0]
 embed_dims = 256
 
 model = dict(
     type='MapQR',
-    data_preprocessor=dict(type='MapDataPreprocessor'),
+    data_preprocessor=dict(type='MapDataPreprocessor', pad_size_divisor=32),
     backbone=dict(
         type='ResNet', depth=50, out_indices=(3, ), frozen_stages=1,
         norm_eval=True),
@@ -24,7 +26,10 @@ model = dict(
         kernel_size=(2, 4),
         num_cams=2,
         ffn_dims=512,
-        dropout=0.1),
+        dropout=0.1,
+        # bounds the sampled features (about 2.6 GB per chunk at batch 4;
+        # None: all 20000 queries at once, about 10 GB per layer)
+        chunk_size=5000),
     head=dict(
         type='MapHead',
         num_classes=3,

@@ -6,13 +6,15 @@ _base_ = ['./mapqr_r50.py']
 embed_dims = 64
 
 model = dict(
+    # strides 4 to 16: 112 x 63 images padded to 112 x 64
+    data_preprocessor=dict(pad_size_divisor=16),
     backbone=dict(depth=18, base_channels=32, out_indices=(0, 1, 2),
                   frozen_stages=-1, norm_eval=False),
     neck=dict(in_channels=[32, 64, 128], out_channels=embed_dims),
     bev_encoder=dict(
         embed_dims=embed_dims, bev_size=(25, 50), num_layers=1, num_heads=4,
         heights=[-2.0, -1.0, 0.0, 1.0], kernel_size=(2, 2),
-        ffn_dims=2 * embed_dims),
+        ffn_dims=2 * embed_dims, chunk_size=None),
     head=dict(
         embed_dims=embed_dims, num_queries=30, reg_dims=2 * embed_dims,
         decoder=dict(num_layers=3, num_heads=4, ffn_dims=2 * embed_dims)),

@@ -131,22 +131,21 @@ class BaseMapDataset(BaseDataset):
     def _make_label_set(self, label_file, label_generator):
         if label_file is None:
             raise ValueError('label_generator needs a label_file to write')
-        if not osp.exists(label_file):
-            if get_rank() == 0:
-                # label generators import datasets: import on use
-                from ..label_generators import write_label_set
-                print_log(f'Making the label set {label_file} with '
-                          f'{label_generator} (first use)', logger='current')
-                frames = BaseMapDataset(self.data_root,
-                                        osp.abspath(self.ann_file),
-                                        load_images=False,
-                                        labels2d_dir=self.labels2d_dir)
-                split = osp.splitext(osp.basename(self.ann_file))[0]
-                write_label_set(LABEL_GENERATORS.build(label_generator),
-                                frames, label_file, split,
-                                label_generator['type'])
-            if is_distributed():
-                barrier()
+        # rank 0 decides and makes it; every rank waits for it
+        if get_rank() == 0 and not osp.exists(label_file):
+            # label generators import datasets: import on use
+            from ..label_generators import write_label_set
+            print_log(f'Making the label set {label_file} with '
+                      f'{label_generator} (first use)', logger='current')
+            frames = BaseMapDataset(self.data_root,
+                                    osp.abspath(self.ann_file),
+                                    load_images=False,
+                                    labels2d_dir=self.labels2d_dir)
+            split = osp.splitext(osp.basename(self.ann_file))[0]
+            write_label_set(LABEL_GENERATORS.build(label_generator),
+                            frames, label_file, split)
+        if is_distributed():
+            barrier()
 
     def set_label_file(self, label_file: Optional[str]) -> None:
         """Serves ``labels3d`` from this label set from now on (None: no

@@ -204,6 +204,9 @@ class IPMLabeler:
         num_points (int): points per element, P.
     """
 
+    #: the label sets' name in their provenance (``meta.label_set``)
+    label_set = 'ipm'
+
     def __init__(self,
                  mode: str = 'elevation',
                  surface: str = 'trajectory',

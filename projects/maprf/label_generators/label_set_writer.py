@@ -45,7 +45,7 @@ def _open_partial(path, run):
 
 
 def write_label_set(generator, dataset, out: str, split: str,
-                    label_set: str, progress: bool = True) -> dict:
+                    progress: bool = True) -> dict:
     """Labels every frame of a dataset and writes the label set (map JSON,
     no scores) atomically.
 
@@ -55,14 +55,12 @@ def write_label_set(generator, dataset, out: str, split: str,
     run resumes where it stopped; a run with other settings is refused.
 
     Args:
-        generator: a label generator with ``settings()`` and
-            ``label_scenes(dataset, skip, progress)`` (e.g.
-            :class:`IPMLabeler`).
+        generator: a label generator with ``label_set`` (its name),
+            ``settings()`` and ``label_scenes(dataset, skip, progress)``
+            (e.g. :class:`IPMLabeler`).
         dataset (BaseMapDataset): the frames (with 2D labels).
         out (str): the label set to write.
         split (str): the split's name, for provenance.
-        label_set (str): the label set's name, for provenance (e.g.
-            'ipm').
         progress (bool): show a progress bar.
 
     Returns:
@@ -92,8 +90,9 @@ def write_label_set(generator, dataset, out: str, split: str,
     labels = {}
     for samples in done.values():
         labels.update(samples)
-    meta = dict(label_set=label_set, generator=generator.settings(),
-                data_root=data_root, split=split,
+    meta = dict(label_set=generator.label_set,
+                generator=generator.settings(), data_root=data_root,
+                split=split,
                 source=_source_meta(dataset.data_root), frames=len(labels),
                 seconds=round(seconds, 1))
     out_dir = osp.dirname(osp.abspath(out))

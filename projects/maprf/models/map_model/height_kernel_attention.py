@@ -54,13 +54,14 @@ class HeightKernelAttention(nn.Module):
         self.num_heads, self.num_cams = num_heads, num_cams
         self.min_depth, self.chunk_size = min_depth, chunk_size
         self.register_buffer('heights', torch.tensor(heights,
-                                                     dtype=torch.float32))
+                                                     dtype=torch.float32),
+                             persistent=False)
         kh, kw = kernel_size
         dy, dx = torch.meshgrid(torch.arange(kh) - (kh - 1) / 2,
                                 torch.arange(kw) - (kw - 1) / 2,
                                 indexing='ij')
         self.register_buffer('kernel', torch.stack([dx, dy], -1).reshape(
-            -1, 2).float())
+            -1, 2).float(), persistent=False)
         num_samples = len(heights) * kh * kw
         self.height_offsets = (nn.Linear(embed_dims, len(heights))
                                if height_refine else None)
@@ -119,10 +120,7 @@ class HeightKernelAttention(nn.Module):
         num_z = points.shape[2]
         uv, depth = project_points(points.reshape(batch, 1, -1, 3), K,
                                    cam2ego)
-        # image pixels to feature cells (pixel-centre conventions)
-        scale = uv.new_tensor([width / image_size[1],
-                               height / image_size[0]])
-        cells = (uv + 0.5) * scale - 0.5
+        cells = _pixels_to_cells(uv, image_size, (height, width))
         seen = (depth > self.min_depth) & _inside(cells, width, height)
         seen = seen.view(batch, num_cams, queries, num_z)
         # the S cameras seeing most of each pillar: (B, S, Q)
@@ -181,6 +179,27 @@ class HeightKernelAttention(nn.Module):
         out = torch.einsum('bmdsqk,bmsqk->bqmd', sampled, weights)
         hits = valid.any(-1).sum(1).clamp_min(1)  # (B, Q) cameras seeing
         return out.reshape(batch, queries, channels) / hits[..., None]
+
+
+def _pixels_to_cells(uv: torch.Tensor, image_size: Sequence[int],
+                     feat_size: Sequence[int]) -> torch.Tensor:
+    """Image pixel coordinates (..., 2) to feature cell coordinates
+    (pixel-centre conventions; each cell covers stride x stride pixels).
+
+    Raises:
+        ValueError: the features do not tile the image with one integer
+            stride (pad the images: ``MapDataPreprocessor``'s
+            ``pad_size_divisor``).
+    """
+    (image_h, image_w), (feat_h, feat_w) = image_size, feat_size
+    if image_h % feat_h or image_w % feat_w or \
+            image_h // feat_h != image_w // feat_w:
+        raise ValueError(
+            f'features of {feat_w}x{feat_h} do not tile images of '
+            f'{image_w}x{image_h} with one integer stride; pad the images '
+            'to a multiple of the backbone stride (MapDataPreprocessor '
+            'pad_size_divisor)')
+    return (uv + 0.5) / (image_h // feat_h) - 0.5
 
 
 def _inside(cells: torch.Tensor, width: int, height: int) -> torch.Tensor:

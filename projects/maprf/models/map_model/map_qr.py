@@ -72,7 +72,8 @@ class MapQR(BaseModel):
     def forward(self, inputs: torch.Tensor,
                 data_samples: Sequence[MapSample], mode: str = 'tensor'):
         """Args:
-            inputs (Tensor): (B, N, 3, H, W) normalized images.
+            inputs (Tensor): (B, N, 3, H, W) normalized images (padded at
+                the bottom and right by the data preprocessor).
             data_samples (Sequence[MapSample]): the B frames.
             mode (str): 'loss' (dict of losses), 'predict' (list of
                 MapPrediction) or 'tensor' (MapHeadOutputs).
@@ -83,7 +84,8 @@ class MapQR(BaseModel):
         device = inputs.device
         K = torch.stack([s.K for s in data_samples]).to(device)
         cam2ego = torch.stack([s.cam2ego for s in data_samples]).to(device)
-        bev = self.bev_encoder(feats, K, cam2ego, data_samples[0].image_size)
+        # the padded size: the features tile it exactly
+        bev = self.bev_encoder(feats, K, cam2ego, inputs.shape[-2:])
         outputs = self.head(bev)
         tokens = [s.token for s in data_samples]
         if mode == 'tensor':

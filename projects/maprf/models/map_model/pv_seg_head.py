@@ -3,9 +3,11 @@ the 2D labels."""
 from typing import Dict, Optional
 
 import torch
+import torch.nn.functional as F
 from mmengine.model import BaseModule
 from torch import nn
 
+from ...datasets.label_checks import NO_CLASS
 from ...registry import MODELS
 from ...structures import MAP_CLASSES
 from .seg_losses import class_masks, segmentation_bce
@@ -57,7 +59,14 @@ class PVSegHead(BaseModule):
         Returns:
             dict: ``loss_pv_seg``.
         """
+        # pad the labels like the images (bottom, right) to whole cells
+        feat_h, feat_w = logits.shape[-2:]
+        height, width = semantic.shape[-2:]
+        stride = max(-(-height // feat_h), -(-width // feat_w))
+        semantic = F.pad(semantic, (0, feat_w * stride - width, 0,
+                                    feat_h * stride - height),
+                         value=NO_CLASS)
         target = class_masks(semantic.flatten(0, 1), len(MAP_CLASSES),
-                             logits.shape[-2:], self.merge_classes)
+                             (feat_h, feat_w), self.merge_classes)
         return dict(loss_pv_seg=self.loss_weight * segmentation_bce(
             logits.flatten(0, 1), target, self.pos_weight))
