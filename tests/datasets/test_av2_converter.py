@@ -11,14 +11,13 @@ import cv2
 import numpy as np
 import pytest
 import shapely
-import torch
 
 pytest.importorskip('av2')
 
 from projects.maprf.datasets.av2 import (  # noqa: E402
     AV2Settings, convert_av2)
-from projects.maprf.geometry import project_points  # noqa: E402
 from projects.maprf.structures import load_map_json  # noqa: E402
+from projection_checks import drivable_masks  # noqa: E402
 
 LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'
 
@@ -104,23 +103,6 @@ def _ground_grid(av2_root, frame):
     return (city - pose[:3, 3]) @ pose[:3, :3], inside
 
 
-def _drivable_masks(ego, inside, cam):
-    """Pixels where the drivable area and the area outside it project."""
-    uv, depth = project_points(
-        torch.from_numpy(ego), torch.tensor(cam['K'], dtype=torch.float64),
-        torch.tensor(cam['cam2ego'], dtype=torch.float64))
-    uv, depth = np.round(uv.numpy()).astype(int), depth.numpy()
-    w, h = cam['width'], cam['height']
-    ok = ((depth > 1) & (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0)
-          & (uv[:, 1] < h))
-    masks = []
-    for where in (inside, ~inside):
-        mask = np.zeros((h, w), np.uint8)
-        mask[uv[ok & where, 1], uv[ok & where, 0]] = 1
-        masks.append(cv2.dilate(mask, np.ones((7, 7), np.uint8)) > 0)
-    return masks
-
-
 def test_boundaries_land_where_the_drivable_area_ends(av2_root, converted):
     out, _ = converted
     with open(osp.join(out, 'infos', 'val.json')) as f:
@@ -132,7 +114,7 @@ def test_boundaries_land_where_the_drivable_area_ends(av2_root, converted):
         boundary = semantic == 2
         if boundary.sum() < 100:
             continue
-        road, off_road = _drivable_masks(ego, inside, cam)
+        road, off_road = drivable_masks(ego, inside, cam)
         edge = road & off_road
         # the boundary labels lie on the projected edge of the road ...
         assert edge[boundary].mean() > 0.9, cam['name']

@@ -11,15 +11,14 @@ import cv2
 import numpy as np
 import pytest
 import shapely
-import torch
 from nuscenes_layout import KEYFRAME, LIDAR_POSE
 from pyquaternion import Quaternion
 from scipy.spatial import cKDTree
 
 from projects.maprf.datasets.nuscenes import (NuScenesSettings,
                                               convert_nuscenes, load_sweep)
-from projects.maprf.geometry import project_points
 from projects.maprf.structures import load_map_json
+from projection_checks import drivable_masks  # noqa: E402
 
 SCENE = 'scene-0061'
 CAMERAS = ('CAM_FRONT', 'CAM_FRONT_RIGHT', 'CAM_FRONT_LEFT', 'CAM_BACK',
@@ -160,22 +159,6 @@ def _ground_grid(frame, drivable, vertices):
     return ego, shapely.contains_xy(drivable, world[:, 0], world[:, 1])
 
 
-def _drivable_masks(ego, inside, cam):
-    uv, depth = project_points(
-        torch.from_numpy(ego), torch.tensor(cam['K'], dtype=torch.float64),
-        torch.tensor(cam['cam2ego'], dtype=torch.float64))
-    uv, depth = np.round(uv.numpy()).astype(int), depth.numpy()
-    w, h = cam['width'], cam['height']
-    ok = ((depth > 1) & (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0)
-          & (uv[:, 1] < h))
-    masks = []
-    for where in (inside, ~inside):
-        mask = np.zeros((h, w), np.uint8)
-        mask[uv[ok & where, 1], uv[ok & where, 0]] = 1
-        masks.append(cv2.dilate(mask, np.ones((7, 7), np.uint8)) > 0)
-    return masks
-
-
 def test_boundaries_land_on_the_drivable_area_edge(converted,
                                                    nuscenes_root):
     out, _, frame = converted
@@ -193,7 +176,7 @@ def test_boundaries_land_on_the_drivable_area_edge(converted,
     on_edge, total = [], 0
     for cam in frame['cams']:
         semantic = cv2.imread(osp.join(out, cam['semantic']), -1)
-        road, off_road = _drivable_masks(ego, inside, cam)
+        road, off_road = drivable_masks(ego, inside, cam)
         # judged where the grid projects (near the cameras its 5 cm steps
         # leave holes wider than the 7 x 7 dilation)
         boundary = (semantic == 2) & (road | off_road)
