@@ -5,9 +5,9 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-__all__ = ['check_labels2d', 'SceneInstanceCheck', 'NO_CLASS']
+from ..structures import NO_CLASS, NO_INSTANCE
 
-NO_CLASS = 255
+__all__ = ['check_labels2d', 'SceneInstanceCheck']
 
 
 def check_labels2d(semantic: np.ndarray, instance: np.ndarray,
@@ -41,7 +41,7 @@ def check_labels2d(semantic: np.ndarray, instance: np.ndarray,
     if len(unknown):
         raise ValueError(f'{where}: unknown class ids {unknown.tolist()} '
                          f'(0 to {num_classes - 1}, {NO_CLASS} for none)')
-    owned = labelled & (instance > 0)
+    owned = labelled & (instance != NO_INSTANCE)
     pairs = np.unique(np.stack([instance[owned].astype(np.int64),
                                 semantic[owned].astype(np.int64)], 1),
                       axis=0)
@@ -73,7 +73,7 @@ class SceneInstanceCheck:
             instance (ndarray): (H, W) integer instance ids (0 none).
             where (str): the frame and camera, for messages.
         """
-        owned = (semantic != NO_CLASS) & (instance > 0)
+        owned = (semantic != NO_CLASS) & (instance != NO_INSTANCE)
         pairs = np.unique(np.stack([instance[owned].astype(np.int64),
                                     semantic[owned].astype(np.int64)], 1),
                           axis=0)

@@ -35,12 +35,11 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from ..datasets.label_checks import NO_CLASS
 from ..geometry import (HeightField, intersect_rays_height_field,
                         intersect_rays_plane, project_points,
                         rays_from_pixels)
 from ..registry import LABEL_GENERATORS
-from ..structures import MapElements
+from ..structures import NO_CLASS, MapElements
 from .polyline_fitting import fit_instances
 from .trajectory_surface import trajectory_surface
 

@@ -6,13 +6,13 @@ from scipy.spatial import cKDTree
 from projects.maprf.datasets.synthetic import (WorldSettings, build_scene,
                                                load_rig)
 from projects.maprf.datasets.synthetic.generator import frame_elements
-from projects.maprf.datasets.synthetic.labels2d import (NO_CLASS,
-                                                        project_labels)
+from projects.maprf.datasets.synthetic.labels2d import project_labels
 from projects.maprf.datasets.synthetic.renderer import Renderer
 from projects.maprf.geometry import (intersect_rays_boxes,
                                      intersect_rays_height_field,
                                      project_points)
-from projects.maprf.structures import polyline_lengths, resample_polylines
+from projects.maprf.structures import (NO_CLASS, polyline_lengths,
+                                       resample_polylines)
 
 
 def dense(points, spacing=0.01):

@@ -19,10 +19,10 @@ from scipy import ndimage
 
 from ...geometry import project_points
 from ...structures import densify_polyline
-from ..label_checks import NO_CLASS
+from ...structures.labels2d import NO_CLASS
 from .rigs import CameraRig
 
-__all__ = ['project_labels', 'NO_CLASS']
+__all__ = ['project_labels']
 
 _SHIFT = 3
 #: Draw order: later classes paint over earlier ones.

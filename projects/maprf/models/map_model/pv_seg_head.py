@@ -7,9 +7,8 @@ import torch.nn.functional as F
 from mmengine.model import BaseModule
 from torch import nn
 
-from ...datasets.label_checks import NO_CLASS
 from ...registry import MODELS
-from ...structures import MAP_CLASSES
+from ...structures import MAP_CLASSES, NO_CLASS
 from .seg_losses import class_masks, segmentation_bce
 
 __all__ = ['PVSegHead']
