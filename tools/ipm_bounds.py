@@ -35,9 +35,10 @@ from projects.maprf.evaluation import chamfer_ap
 from projects.maprf.geometry import (HeightField, intersect_rays_height_field,
                                      intersect_rays_plane)
 from projects.maprf.label_generators import (GroundModel, IPMLabeler,
-                                             fit_instances, labelled_rays)
-from projects.maprf.structures import (MapElements, MapJSONSample,
-                                       load_map_json)
+                                             fit_instances)
+from projects.maprf.structures import (LabelledRays, MapElements,
+                                       MapJSONSample, load_map_json)
+from projects.maprf.utils import read_json
 
 SETS = ('true_surface', 'ideal_planes', 'ideal_drive_ground',
         'ideal_tilted_planes')
@@ -66,7 +67,9 @@ def _on_plane(origins, directions, coef, max_distance=60.0):
 
 
 def _frame_sets(sample, truth, labeler, surface):
-    origins, directions, classes, instances = labelled_rays(sample)
+    rays = LabelledRays.from_sample(sample)
+    origins, directions = rays.origins, rays.directions
+    classes, instances = rays.classes, rays.instances
     pose = sample['ego2global']
     world_o = origins @ pose[:3, :3].T + pose[:3, 3]
     world_d = directions @ pose[:3, :3].T
@@ -78,7 +81,7 @@ def _frame_sets(sample, truth, labeler, surface):
     world = world_o + world_d * t[:, None]
     residual = world[:, 2] - surface.sample(torch.from_numpy(
         world[:, :2])).numpy()
-    ground = GroundModel(pose, labeler.ground_height, surface)
+    ground = GroundModel(pose, 0.0, surface)
     out = {name: (np.zeros_like(true), np.zeros(len(true), bool))
            for name in SETS}
     out['true_surface'] = (true, hit)
@@ -113,8 +116,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     meta_file = osp.join(args.data, 'meta.json')
     try:
-        with open(meta_file, encoding='utf-8') as f:
-            meta = json.load(f)
+        meta = read_json(meta_file, 'data root description')
         if meta.get('generator') != GENERATOR:
             raise ValueError(f'{meta_file}: not a synthetic data root (made '
                              f'by {meta.get("generator")!r})')
@@ -125,7 +127,7 @@ def main(argv=None):
                                     f'{args.split}.json')).samples
     except (FileNotFoundError, ValueError) as e:
         sys.exit(f'error: {e}')
-    labeler = IPMLabeler()
+    labeler = IPMLabeler(ground_height=0.0)  # the synthetic ego origin
     labels = {name: {} for name in SETS}
     scenes = {}
     for info in dataset.data_list:

@@ -4,6 +4,7 @@ import argparse
 from mmengine.runner import Runner
 
 from projects.maprf.compat import finish_dist
+from projects.maprf.engine import prepare_label_set
 from projects.maprf.utils import add_runner_arguments, load_runner_config
 
 
@@ -26,6 +27,8 @@ def main(argv=None):
         cfg.resume, cfg.load_from = True, None
     elif args.resume:
         cfg.resume, cfg.load_from = True, args.resume
+    # long single-process work runs before the process group starts
+    prepare_label_set(cfg)
     Runner.from_cfg(cfg).train()
     finish_dist()
 

@@ -71,6 +71,35 @@ def test_elevation_finds_a_raised_crossing_line():
     np.testing.assert_allclose(line[:, 2], 0.4, atol=0.06)
 
 
+def test_the_cross_slope_tilts_the_ground_under_lines_along_the_drive():
+    """A road that rises 4 % to the left: a line along the drive at y = 5
+    cannot show its height (any height gives it the same image in every
+    frame), but a crossing line across the road does; the frame's cross
+    slope from it puts the line along the drive where it is."""
+    slope = 0.04
+
+    def tilted(line):
+        line[:, 2] = slope * line[:, 1]
+        return line
+
+    across = tilted(_line([14, -5, 0], [14, 5, 0]))
+    along = tilted(_line([4, 5, 0], [25, 5, 0]))
+    frames = [_frame(f's/{i}', x, [(5, 0, across), (6, 2, along)])
+              for i, x in enumerate((0.0, -5.0, 5.0))]
+    level = IPMLabeler(surface='plane', cross_slope_range=0.0)
+    tilt = IPMLabeler(surface='plane', cross_slope_range=0.06,
+                      cross_slope_prior=0.0)
+    for labeler, error in ((level, 0.6), (tilt, 0.15)):
+        elements = labeler.label_frame(frames[0], frames[1:])
+        line = elements.points[elements.labels == 2][0]
+        near = line[:, 0] < 15
+        if labeler is level:  # the line pushed outwards: 5 * 1.5 / 1.3
+            assert np.abs(line[near, 1] - 5).mean() > error
+        else:
+            np.testing.assert_allclose(line[near, 1], 5.0, atol=error)
+            np.testing.assert_allclose(line[near, 2], 0.2, atol=0.05)
+
+
 def test_the_prior_keeps_the_ground_where_evidence_is_weak():
     """A line along the drive projects onto the same image line from every
     height; the prior keeps it on the ground."""

@@ -13,6 +13,13 @@ intersected with a ground model:
   (:func:`.trajectory_surface`), raised by h_k, so an instance follows the
   road's grade, crests, sags and banking.
 
+Before the instances' elevations, the frame's ground is tilted across the
+drive (``z += s y``, ``y`` lateral in the ego frame) by the cross slope
+``s`` that is most consistent over all its instances: the poses give the
+roll of the lane the car is on, but a road can slope away from it (on the
+Argoverse 2 log adcf7d18 the ground under the far boundaries sits 0.4 m
+off the drive's ground).
+
 h_k is the elevation at which the instance's points, carried through the
 poses into the neighbouring frames (default -2 s and +2 s) and projected
 into their cameras, land best on that instance's labelled pixels there
@@ -20,157 +27,32 @@ into their cameras, land best on that instance's labelled pixels there
 frame), less ``prior_weight`` per metre of |h_k|: consistency cannot tell
 heights apart for a line parallel to the drive, which projects onto the
 same image line from every height, so weak evidence leaves the ground
-model as it is. The search is coarse to fine, each stage one cast of all
-candidates and rays together and one projection per neighbouring camera.
-Points are then grouped by instance and
-fitted into polylines (:mod:`.polyline_fitting`).
+model as it is (:mod:`.elevation_search`). Points are then grouped by
+instance and fitted into polylines (:mod:`.polyline_fitting`).
 
 Inputs are 2D labels, calibration and poses only: nothing here reads a 3D
 map.
 """
-from typing import Dict, Iterable, Iterator, Optional, Sequence, Tuple
+from typing import Optional, Sequence
 
-import cv2
 import numpy as np
-import torch
-from tqdm import tqdm
 
-from ..geometry import (HeightField, intersect_rays_height_field,
-                        intersect_rays_plane, project_points,
-                        rays_from_pixels)
+from ..geometry import HeightField
 from ..registry import LABEL_GENERATORS
-from ..structures import NO_CLASS, MapElements
+from ..structures import LabelledRays, MapElements
+from .base_label_generator import BaseLabelGenerator
+from .elevation_search import (ReprojectionConsistency, search_cross_slope,
+                               search_elevations, slope_lifts)
+from .ground_model import GroundModel
 from .polyline_fitting import fit_instances
+from .scene_frames import SceneFrames
 from .trajectory_surface import trajectory_surface
 
-__all__ = ['IPMLabeler', 'GroundModel', 'labelled_rays']
-
-
-def labelled_rays(sample: dict):
-    """The rays of all labelled pixels of a frame (a class and an instance
-id other than 0).
-
-    Args:
-        sample (dict): the frame (sample contract, 2D labels loaded).
-
-    Returns:
-        tuple: ``origins`` (M, 3) and unit ``directions`` (M, 3), ego
-        frame, metres; ``classes`` (M,) and ``instances`` (M,) int64.
-    """
-    origins, directions, classes, instances = [], [], [], []
-    for cam, labels in zip(sample['cams'], sample['labels2d']):
-        rows, cols = np.nonzero((labels['semantic'] != NO_CLASS)
-                                & (labels['instance'] > 0))
-        if not len(rows):
-            continue
-        uv = torch.from_numpy(np.stack([cols, rows], 1).astype(np.float64))
-        o, d = rays_from_pixels(uv, torch.from_numpy(cam['K']),
-                                torch.from_numpy(cam['cam2ego']))
-        origins.append(o.numpy())
-        directions.append(d.numpy())
-        classes.append(labels['semantic'][rows, cols].astype(np.int64))
-        instances.append(labels['instance'][rows, cols].astype(np.int64))
-    if not origins:
-        empty = np.zeros((0, 3))
-        return empty, empty, np.zeros(0, np.int64), np.zeros(0, np.int64)
-    return (np.concatenate(origins), np.concatenate(directions),
-            np.concatenate(classes), np.concatenate(instances))
-
-
-class GroundModel:
-    """Where a frame's rays meet its ground model raised by given
-    elevations: the plane ``z = base_height`` of the ego frame, or a height
-    field (world frame) when one is given.
-
-    Args:
-        ego2global (ndarray): (4, 4) the frame's pose.
-        base_height (float): the ground plane's z, ego frame, metres.
-        field (HeightField, optional): the ground, world frame.
-        max_distance (float): farther intersections are misses, metres.
-    """
-
-    def __init__(self, ego2global, base_height, field=None,
-                 max_distance=60.0):
-        self.pose = ego2global
-        self.base = base_height
-        self.field = field
-        self.max_distance = max_distance
-
-    def cast(self, origins, directions, elevations):
-        """Points (C, R, 3) (ego frame) where rays (R, 3) (ego frame) meet
-        the ground raised by each elevation (C,), and (C, R) whether they do
-        within ``max_distance``."""
-        num, count = len(elevations), len(origins)
-        o = np.repeat(np.asarray(origins)[None], num, axis=0)
-        d = np.repeat(np.asarray(directions)[None], num, axis=0)
-        lift = np.asarray(elevations, np.float64)[:, None]
-        if self.field is None:
-            t, hit = intersect_rays_plane(
-                torch.from_numpy(o), torch.from_numpy(d),
-                torch.tensor([0.0, 0.0, 1.0], dtype=torch.float64),
-                torch.from_numpy(self.base + np.repeat(lift, count, 1)))
-            t, hit = t.numpy(), hit.numpy()
-        else:  # lower the rays instead of raising the surface
-            rotation, shift = self.pose[:3, :3], self.pose[:3, 3]
-            world_o = o @ rotation.T + shift
-            world_o = world_o - np.concatenate(
-                [np.zeros((num, 1, 2)), lift[..., None]], -1)
-            world_d = d @ rotation.T
-            t, hit = intersect_rays_height_field(
-                torch.from_numpy(world_o.reshape(-1, 3)),
-                torch.from_numpy(world_d.reshape(-1, 3)), self.field,
-                self.max_distance, num_steps=64, num_refine=8)
-            t, hit = (t.numpy().reshape(num, count),
-                      hit.numpy().reshape(num, count))
-        hit &= t <= self.max_distance
-        t = np.where(hit, t, 0.0)
-        return o + d * t[..., None], hit
-
-
-class _Views:
-    """The neighbouring frames' cameras and dilated instance masks, for
-    scoring candidate points (ego frame of the labelled frame)."""
-
-    def __init__(self, sample, neighbours, dilate):
-        self.views = []
-        kernel = np.ones((2 * dilate + 1, 2 * dilate + 1), np.uint8)
-        for other in neighbours:
-            # carries points from this frame's ego frame into the other's
-            ego2ego = np.linalg.inv(other['ego2global']) @ sample['ego2global']
-            for cam, labels in zip(other['cams'], other['labels2d']):
-                mask = labels['instance']
-                if dilate:  # grow each instance into the background
-                    grown = cv2.dilate(mask.astype(np.float32),
-                                       kernel).astype(np.int64)
-                    mask = np.where(mask > 0, mask, grown)
-                self.views.append((ego2ego, cam['K'], cam['cam2ego'], mask))
-
-    def consistency(self, points, valid, instance, min_inside=0.25):
-        """(C,) the fraction of the candidate points (C, R, 3) that land on
-        ``instance``'s pixels, among those that land inside a neighbouring
-        image (over all views); 0 where the views together see fewer than
-        ``min_inside`` x R points."""
-        hits = np.zeros(points.shape[0])
-        inside = np.zeros(points.shape[0])
-        for ego2ego, K, cam2ego, mask in self.views:
-            moved = points @ ego2ego[:3, :3].T + ego2ego[:3, 3]
-            uv, depth = project_points(torch.from_numpy(moved),
-                                       torch.from_numpy(K),
-                                       torch.from_numpy(cam2ego))
-            uv, depth = np.round(uv.numpy()).astype(np.int64), depth.numpy()
-            h, w = mask.shape
-            ok = (valid & (depth > 0.1) & (uv[..., 0] >= 0) & (uv[..., 0] < w)
-                  & (uv[..., 1] >= 0) & (uv[..., 1] < h))
-            hit = np.zeros(ok.shape, dtype=bool)
-            hit[ok] = mask[uv[..., 1][ok], uv[..., 0][ok]] == instance
-            hits += hit.sum(axis=1)
-            inside += ok.sum(axis=1)
-        enough = inside >= min_inside * points.shape[1]
-        return np.where(enough, hits / np.maximum(inside, 1), 0.0)
+__all__ = ['IPMLabeler']
 
 
 @LABEL_GENERATORS.register_module()
-class IPMLabeler:
+class IPMLabeler(BaseLabelGenerator):
     """Weak labels by IPM: on the ground plane, or on per-instance raised
     ground models (see the module's description).
 
@@ -179,9 +61,12 @@ class IPMLabeler:
         surface (str): in 'elevation' mode, what an instance's elevation
             raises: 'trajectory' (the drive's ground from the poses) or
             'plane' (the ground plane: one horizontal plane per instance).
-        ground_height (float): the ground's z in the ego frame, metres (0
-            where the ego origin is on the ground, as in the synthetic
-            world; about -0.33 for Argoverse 2's rear-axle origin).
+        ground_height (float, optional): the ground's z in the ego frame,
+            metres. None (the default): minus the data root's
+            ``ego_height`` (the ego origin's height above the ground, which
+            the converters record in ``meta.json``: 0 for the synthetic
+            world, about 0.33 for Argoverse 2's rear-axle origin; 0 where
+            the data root records none).
         search_range (float): elevations searched within +-search_range,
             metres (0: no search, the ground model as it is).
         coarse_step (float): coarse candidate spacing, metres.
@@ -192,6 +77,14 @@ class IPMLabeler:
             wins.
         max_rays (int): pixels per instance used in the search (a fixed,
             evenly spaced subset).
+        cross_slope_range (float): in 'elevation' mode, before the
+            instances' elevations, the frame's ground is tilted across the
+            drive by the slope (rise per metre to the left) within
+            +-cross_slope_range that is most consistent over all its
+            instances (0: no tilt).
+        cross_slope_step (float): slope candidate spacing.
+        cross_slope_prior (float): mean consistency given up per unit of
+            |slope|.
         max_distance (float): points farther than this along their ray are
             dropped, metres.
         dilate (int): the neighbouring frames' instance masks are grown by
@@ -203,18 +96,20 @@ class IPMLabeler:
         num_points (int): points per element, P.
     """
 
-    #: the label sets' name in their provenance (``meta.label_set``)
     label_set = 'ipm'
 
     def __init__(self,
                  mode: str = 'elevation',
                  surface: str = 'trajectory',
-                 ground_height: float = 0.0,
+                 ground_height: Optional[float] = None,
                  search_range: float = 1.0,
                  coarse_step: float = 0.25,
                  fine_step: float = 0.05,
                  prior_weight: float = 1.0,
                  max_rays: int = 256,
+                 cross_slope_range: float = 0.05,
+                 cross_slope_step: float = 0.01,
+                 cross_slope_prior: float = 0.5,
                  max_distance: float = 60.0,
                  dilate: int = 1,
                  accumulate: bool = False,
@@ -228,13 +123,16 @@ class IPMLabeler:
             raise ValueError(f"surface must be 'trajectory' or 'plane', got "
                              f'{surface!r}')
         for name, value in (('search_range', search_range),
-                            ('prior_weight', prior_weight)):
+                            ('prior_weight', prior_weight),
+                            ('cross_slope_range', cross_slope_range),
+                            ('cross_slope_prior', cross_slope_prior)):
             if value < 0:
                 raise ValueError(f'{name} must be >= 0, got {value}')
         for name, value in (('coarse_step', coarse_step),
                             ('fine_step', fine_step),
                             ('max_distance', max_distance),
-                            ('max_rays', max_rays)):
+                            ('max_rays', max_rays),
+                            ('cross_slope_step', cross_slope_step)):
             if value <= 0:
                 raise ValueError(f'{name} must be > 0, got {value}')
         if dilate < 0 or num_points < 2:
@@ -248,6 +146,9 @@ class IPMLabeler:
         self.fine_step = fine_step
         self.prior_weight = prior_weight
         self.max_rays = max_rays
+        self.cross_slope_range = cross_slope_range
+        self.cross_slope_step = cross_slope_step
+        self.cross_slope_prior = cross_slope_prior
         self.max_distance = max_distance
         self.dilate = dilate
         self.accumulate = accumulate
@@ -259,6 +160,9 @@ class IPMLabeler:
         """Whether the ground model is the drive's surface from the poses."""
         return self.mode == 'elevation' and self.surface == 'trajectory'
 
+    def description(self) -> str:
+        return f'IPM ({self.mode})'
+
     def settings(self) -> dict:
         """The labeler's settings (for provenance)."""
         return dict(
@@ -266,17 +170,24 @@ class IPMLabeler:
             ground_height=self.ground_height,
             search_range=self.search_range, coarse_step=self.coarse_step,
             fine_step=self.fine_step, prior_weight=self.prior_weight,
-            max_rays=self.max_rays, max_distance=self.max_distance,
+            max_rays=self.max_rays,
+            cross_slope_range=self.cross_slope_range,
+            cross_slope_step=self.cross_slope_step,
+            cross_slope_prior=self.cross_slope_prior,
+            max_distance=self.max_distance,
             dilate=self.dilate, accumulate=self.accumulate,
             pc_range=list(self.pc_range), num_points=self.num_points)
 
-    def scene_surface(self, ego2global: np.ndarray) -> HeightField:
+    def scene_surface(self, ego2global: np.ndarray,
+                      ground_height: Optional[float] = None) -> HeightField:
         """The ground along a drive, from its poses (world frame).
 
         Args:
             ego2global (ndarray): (T, 4, 4) the scene's ego poses.
+            ground_height (float, optional): see :meth:`frame_points`.
         """
-        return trajectory_surface(ego2global, self.ground_height)
+        return trajectory_surface(ego2global,
+                                  self._ground_height(ground_height))
 
     def _candidates(self):
         """Coarse elevations and fine offsets: symmetric grids through 0."""
@@ -287,55 +198,46 @@ class IPMLabeler:
         return coarse, fine
 
     def elevations(self, sample: dict, neighbours: Sequence[dict],
-                   ground: GroundModel, origins: np.ndarray,
-                   directions: np.ndarray,
-                   instances: np.ndarray) -> np.ndarray:
-        """The elevation of every labelled pixel's instance.
+                   ground: GroundModel, rays: LabelledRays) -> np.ndarray:
+        """How far the ground model is raised under every labelled pixel:
+        the frame's cross slope, if searched, plus the pixel's instance's
+        elevation.
 
         Args:
             sample (dict): the frame (sample contract, 2D labels loaded).
             neighbours (Sequence[dict]): neighbouring frames, likewise.
             ground (GroundModel): the frame's ground model.
-            origins (ndarray): (M, 3) ray origins of the labelled pixels,
-                ego frame.
-            directions (ndarray): (M, 3) their unit directions.
-            instances (ndarray): (M,) their instance ids.
+            rays (LabelledRays): the frame's labelled rays.
 
         Returns:
-            ndarray: (M,) elevation of each pixel's instance above the
-            ground model, metres (0 in 'flat' mode, without a search, or
-            where the neighbours never see the instance).
+            ndarray: (M,) rise under each ray, metres (0 in 'flat' mode or
+            without neighbours; no elevation where the neighbours never
+            see the instance).
         """
-        out = np.zeros(len(instances))
-        if self.mode == 'flat' or self.search_range == 0 or not neighbours:
-            return out
-        views = _Views(sample, neighbours, self.dilate)
+        if self.mode == 'flat' or not neighbours:
+            return np.zeros(len(rays))
+        views = ReprojectionConsistency(sample, neighbours, self.dilate)
+        base = np.zeros(len(rays))
+        if self.cross_slope_range > 0:
+            steps = int(np.floor(self.cross_slope_range /
+                                 self.cross_slope_step + 1e-9))
+            slope = search_cross_slope(
+                ground, rays.origins, rays.directions, rays.instances, views,
+                np.arange(-steps, steps + 1) * self.cross_slope_step,
+                self.cross_slope_prior, self.max_rays)
+            base = slope_lifts(ground, rays.origins, rays.directions,
+                               np.array([slope]))[0]
+        if self.search_range == 0:
+            return base
         coarse, fine = self._candidates()
-        for inst in np.unique(instances):
-            members = np.flatnonzero(instances == inst)
-            index = members
-            if len(index) > self.max_rays:
-                index = index[np.linspace(0, len(index) - 1,
-                                          self.max_rays).astype(int)]
-            best = 0.0
-            for candidates in (coarse, None):
-                if candidates is None:
-                    candidates = best + fine
-                    candidates = candidates[np.abs(candidates) <=
-                                            self.search_range + 1e-9]
-                points, valid = ground.cast(origins[index], directions[index],
-                                            candidates)
-                score = views.consistency(points, valid, inst)
-                if score.max() <= 0:
-                    break
-                score = score - self.prior_weight * np.abs(candidates)
-                best = float(np.median(
-                    candidates[score >= score.max() - 1e-9]))
-            out[members] = best
-        return out
+        return base + search_elevations(
+            ground, rays.origins, rays.directions, rays.instances, views,
+            coarse, fine, self.search_range, self.prior_weight,
+            self.max_rays, base)
 
     def frame_points(self, sample: dict, neighbours: Sequence[dict],
-                     surface: Optional[HeightField] = None):
+                     surface: Optional[HeightField] = None,
+                     ground_height: Optional[float] = None):
         """IPM points of a frame's labelled pixels, ego frame.
 
         Args:
@@ -343,6 +245,9 @@ class IPMLabeler:
             neighbours (Sequence[dict]): neighbouring frames, likewise.
             surface (HeightField, optional): the drive's ground, world frame
                 (:meth:`scene_surface`; needed by the 'trajectory' surface).
+            ground_height (float, optional): the ground's z in the ego
+                frame, metres, where the labeler's own ``ground_height`` is
+                None (default 0).
 
         Returns:
             tuple: ``points`` (M, 3), ``classes`` (M,) and ``instances``
@@ -352,19 +257,20 @@ class IPMLabeler:
         if self.uses_surface and surface is None:
             raise ValueError(f'{sample["token"]}: the trajectory surface '
                              "needs the scene's poses (scene_surface)")
-        ground = GroundModel(sample['ego2global'], self.ground_height,
+        ground = GroundModel(sample['ego2global'],
+                             self._ground_height(ground_height),
                              surface if self.uses_surface else None,
                              self.max_distance)
-        origins, directions, classes, instances = labelled_rays(sample)
-        lift = self.elevations(sample, neighbours, ground, origins,
-                               directions, instances)
-        points = np.zeros((len(lift), 3))
-        hit = np.zeros(len(lift), dtype=bool)
-        for value in np.unique(lift):  # one cast per distinct elevation
-            rows = np.flatnonzero(lift == value)
-            p, h = ground.cast(origins[rows], directions[rows], [value])
-            points[rows], hit[rows] = p[0], h[0]
-        return points[hit], classes[hit], instances[hit]
+        rays = LabelledRays.from_sample(sample)
+        lift = self.elevations(sample, neighbours, ground, rays)
+        points, hit = ground.cast(rays.origins, rays.directions, lift[None])
+        hit = hit[0]
+        return points[0][hit], rays.classes[hit], rays.instances[hit]
+
+    def _ground_height(self, fallback: Optional[float]) -> float:
+        if self.ground_height is not None:
+            return self.ground_height
+        return 0.0 if fallback is None else float(fallback)
 
     def fit(self, groups: Sequence[tuple]) -> MapElements:
         """Map elements from groups of labelled points.
@@ -385,7 +291,8 @@ class IPMLabeler:
                              self.num_points)
 
     def label_frame(self, sample: dict, neighbours: Sequence[dict],
-                    surface: Optional[HeightField] = None) -> MapElements:
+                    surface: Optional[HeightField] = None,
+                    ground_height: Optional[float] = None) -> MapElements:
         """Weak labels of one frame (its own pixels only).
 
         Args:
@@ -393,94 +300,41 @@ class IPMLabeler:
             neighbours (Sequence[dict]): neighbouring frames, likewise.
             surface (HeightField, optional): the drive's ground, world
                 frame (see :meth:`frame_points`).
+            ground_height (float, optional): see :meth:`frame_points`.
 
         Returns:
             MapElements: (N, P, 3) ego frame, no scores.
         """
-        return self.fit([self.frame_points(sample, neighbours, surface)])
+        return self.fit([self.frame_points(sample, neighbours, surface,
+                                           ground_height)])
 
-    def label_scenes(self, dataset, skip: Iterable[str] = (),
-                     progress: bool = True
-                     ) -> Iterator[Tuple[str, Dict[str, MapElements]]]:
-        """Weak labels scene by scene (only one scene's points are held at a
-        time), for callers that keep finished scenes (resuming).
-
-        Args:
-            dataset (BaseMapDataset): frames with 2D labels (images need not
-                be loaded). Neighbours outside the dataset are skipped.
-            skip (Iterable[str]): scenes not to label.
-            progress (bool): show a progress bar.
-
-        Yields:
-            tuple: the scene and its frames' labels (token -> MapElements).
-        """
-        skip = set(skip)
-        scenes = {}
-        for index, info in enumerate(dataset.data_list):
-            if info['scene'] not in skip:
-                scenes.setdefault(info['scene'], []).append(index)
-        known = {info['token'] for info in dataset.data_list}
-        with tqdm(total=sum(map(len, scenes.values())),
-                  desc=f'IPM ({self.mode})', unit='frame',
-                  disable=not progress) as bar:
-            for scene, indices in scenes.items():
-                indices.sort(
-                    key=lambda i: dataset.data_list[i]['frame_index'])
-                surface = (self.scene_surface(np.array(
-                    [dataset.data_list[i]['ego2global'] for i in indices],
-                    np.float64)) if self.uses_surface else None)
-                yield scene, self._label_scene(dataset, indices, known,
-                                               surface, bar)
-
-    def label_dataset(self, dataset, progress: bool = True
-                      ) -> Dict[str, MapElements]:
-        """Weak labels of every frame of a dataset (see
-        :meth:`label_scenes`).
-
-        Returns:
-            dict: token -> MapElements, in dataset order.
-        """
-        out = {}
-        for _, labels in self.label_scenes(dataset, progress=progress):
-            out.update(labels)
-        return {info['token']: out[info['token']]
-                for info in dataset.data_list}
-
-    def _label_scene(self, dataset, indices, known, surface, bar):
-        cache = {}
-
-        def frame(token):
-            if token not in cache:
-                if len(cache) > 64:
-                    cache.pop(next(iter(cache)))
-                cache[token] = dataset[dataset.index_of(token)]
-            return cache[token]
-
-        def neighbours_of(info):
-            return [t for t in info['neighbours'].values()
-                    if t is not None and t in known]
-
+    def label_scene(self, scene: SceneFrames) -> dict:
+        """Weak labels of every frame of a scene (see
+        :class:`BaseLabelGenerator`); the ground's height comes from the
+        data root's ``ego_height`` where ``ground_height`` is None."""
+        ground_height = self._ground_height(
+            -float(scene.data_meta.get('ego_height', 0.0)))
+        surface = (self.scene_surface(scene.poses, ground_height)
+                   if self.uses_surface else None)
         points, out = {}, {}  # points: token -> world points, classes, ids
-        for i in indices:
-            info = dataset.data_list[i]
+        for info in scene.infos:
             token = info['token']
             try:
-                sample = frame(token)
-                others = ([frame(t) for t in neighbours_of(info)]
+                sample = scene.sample(token)
+                others = ([scene.sample(t) for t in scene.neighbours(info)]
                           if self.mode == 'elevation' else [])
-                p, c, k = self.frame_points(sample, others, surface)
+                p, c, k = self.frame_points(sample, others, surface,
+                                            ground_height)
             except (ValueError, IndexError, KeyError) as e:
                 raise ValueError(f'{token}: {e}') from e
             if not self.accumulate:
                 out[token] = self.fit([(p, c, k)])
             else:
-                pose = sample['ego2global']
+                pose = np.asarray(sample['ego2global'], np.float64)
                 points[token] = (p @ pose[:3, :3].T + pose[:3, 3], c, k)
-            bar.update()
-        for i in indices if self.accumulate else ():
-            info = dataset.data_list[i]
+        for info in scene.infos if self.accumulate else ():
             world2ego = np.linalg.inv(np.asarray(info['ego2global']))
-            tokens = [info['token']] + neighbours_of(info)
+            tokens = [info['token']] + scene.neighbours(info)
             out[info['token']] = self.fit([
                 (points[t][0] @ world2ego[:3, :3].T + world2ego[:3, 3],
                  points[t][1], points[t][2]) for t in tokens

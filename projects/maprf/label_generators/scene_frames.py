@@ -1,0 +1,89 @@
+"""SceneFrames: the frames of one scene of a dataset, in order, with their
+neighbours, loaded on demand (what a label generator walks through)."""
+from typing import Dict, Iterator, List, Optional, Sequence
+
+import numpy as np
+
+__all__ = ['SceneFrames', 'dataset_scenes']
+
+#: Loaded frames kept per scene (a frame and its neighbours are reused).
+_CACHE_SIZE = 64
+
+
+class SceneFrames:
+    """One scene of a dataset (any object with ``data_list``, ``index_of``
+    and item access returning the sample contract, e.g.
+    :class:`BaseMapDataset`).
+
+    Args:
+        dataset: the dataset.
+        name (str): the scene's name.
+        indices (Sequence[int]): its frames' indices in the dataset.
+    """
+
+    def __init__(self, dataset, name: str, indices: Sequence[int]):
+        self.dataset = dataset
+        self.name = name
+        self.infos: List[dict] = sorted(
+            (dataset.data_list[i] for i in indices),
+            key=lambda info: info['frame_index'])
+        self._known = {info['token'] for info in dataset.data_list}
+        self._cache: Dict[str, dict] = {}
+
+    def __len__(self) -> int:
+        return len(self.infos)
+
+    @property
+    def tokens(self) -> List[str]:
+        """The frames' tokens, in frame order."""
+        return [info['token'] for info in self.infos]
+
+    @property
+    def poses(self) -> np.ndarray:
+        """(T, 4, 4) the frames' ego2global poses, in frame order."""
+        return np.array([info['ego2global'] for info in self.infos],
+                        np.float64)
+
+    @property
+    def data_meta(self) -> dict:
+        """The data root's own description (``BaseMapDataset.data_meta``;
+        empty where the dataset has none)."""
+        return dict(getattr(self.dataset, 'data_meta', None) or {})
+
+    def sample(self, token: str) -> dict:
+        """The sample contract of one frame (cached)."""
+        if token not in self._cache:
+            if len(self._cache) >= _CACHE_SIZE:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[token] = self.dataset[self.dataset.index_of(token)]
+        return self._cache[token]
+
+    def neighbours(self, info: dict) -> List[str]:
+        """The tokens of a frame's neighbours (its auxiliary offsets) that
+        are in the dataset."""
+        return [t for t in info['neighbours'].values()
+                if t is not None and t in self._known]
+
+
+def dataset_scenes(dataset, skip: Sequence[str] = (),
+                   only: Optional[Sequence[str]] = None
+                   ) -> Iterator[SceneFrames]:
+    """The scenes of a dataset in order of first appearance.
+
+    Args:
+        dataset: the dataset (see :class:`SceneFrames`).
+        skip (Sequence[str]): scenes to leave out.
+        only (Sequence[str], optional): if given, only these scenes.
+
+    Yields:
+        SceneFrames
+    """
+    skip = set(skip)
+    only = None if only is None else set(only)
+    scenes: Dict[str, List[int]] = {}
+    for index, info in enumerate(dataset.data_list):
+        scene = info['scene']
+        if scene not in skip and (only is None or scene in only):
+            scenes.setdefault(scene, []).append(index)
+    for name, indices in scenes.items():
+        yield SceneFrames(dataset, name, indices)
