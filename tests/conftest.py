@@ -12,7 +12,7 @@ METRIC_CASES = osp.join(ROOT, 'tests', 'data', 'metric_cases')
 sys.path.insert(0, osp.join(ROOT, 'tests', 'evaluation'))
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def repo_root():
     return ROOT
 

@@ -3,26 +3,36 @@
     python tools/create_data.py synthetic --out DIR [--scenes N]
         [--val-scenes K] [--frames F] [--seed S]
         [--terrain hilly|flat|mixed] [--rig nuscenes|av2|RIG.json]
-        [--image-scale X]
+        [--image-scale X] [--label-scale L] [--annotator-distance D]
     python tools/create_data.py av2-replay --log LOGDIR [--log ...]
         --out DIR [--val-logs K] [--rig nuscenes|av2|RIG.json]
+        [--image-scale X] [--label-scale L] [--annotator-distance D]
+        [--layout maprf|av2] [--av2-split val]
     python tools/create_data.py av2 --root ROOT --out DIR [--split S ...]
         [--split-file F] [--no-images] [--pc-range X0 Y0 Z0 X1 Y1 Z1]
-        [--image-scale X] [--undistort] [--frames-from lidar|poses]
-        [--frame-stride N] [--max-frames M]
+        [--image-scale X] [--label-scale L] [--annotator-distance D]
+        [--undistort] [--frames-from lidar|poses] [--frame-stride N]
+        [--max-frames M]
     python tools/create_data.py nuscenes --root ROOT
         --version v1.0-trainval|v1.0-mini --out DIR [--split S ...]
         [--split-file F] [--no-images] [--pc-range X0 Y0 Z0 X1 Y1 Z1]
-        [--image-scale X] [--lidar-sweeps N]
+        [--image-scale X] [--label-scale L] [--annotator-distance D]
+        [--lidar-sweeps N]
 
-All write ``DIR/infos/{train,val}.json`` and the GT files
-``DIR/gt/{train,val}.json``, with a progress bar, and resume where an
-interrupted run stopped (``av2``: per log, ``nuscenes``: per scene).
-See docs/data.md and docs/datasets.md.
+All but ``av2-replay --layout av2`` write ``DIR/infos/{train,val}.json``
+and the GT files ``DIR/gt/{train,val}.json``, with a progress bar, and
+resume where an interrupted run stopped (``av2``: per log, ``nuscenes``:
+per scene). ``av2-replay --layout av2`` writes the rendered logs as an
+Argoverse 2 sensor dataset, ``DIR/<av2-split>/<log id>/``, for
+``create_data.py av2 --root DIR``. See docs/data.md and docs/datasets.md.
 """
 import argparse
 import sys
 
+from projects.maprf.datasets.av2 import (AV2Settings, convert_av2,
+                                         create_replay, write_replay_log)
+from projects.maprf.datasets.nuscenes import (NuScenesSettings,
+                                              convert_nuscenes)
 from projects.maprf.datasets.synthetic import WorldSettings, create_synthetic
 
 
@@ -44,6 +54,7 @@ def parse_args(argv=None):
                      help="'nuscenes', 'av2' or a rig JSON file")
     syn.add_argument('--image-scale', type=float, default=0.07,
                      help='image size relative to the rig (0.07: 112 x 63)')
+    _add_label_arguments(syn, 3.0, 'relative to the images (3: 336 x 189)')
     replay = sub.add_parser(
         'av2-replay', help='render Argoverse 2 logs (real map, ground '
         'height and poses)')
@@ -56,9 +67,26 @@ def parse_args(argv=None):
     replay.add_argument('--rig', default='av2',
                         help='rig of logs without calibration')
     replay.add_argument('--image-scale', type=float, default=0.055)
+    _add_label_arguments(replay, 3.0, 'relative to the images')
+    replay.add_argument('--layout', choices=['maprf', 'av2'],
+                        default='maprf',
+                        help='maprf: a MapRF data root (images, 2D labels, '
+                        'GT); av2: an Argoverse 2 sensor dataset of the '
+                        'rendered logs (OUT/<av2-split>/<log id>/) for '
+                        "'create_data.py av2'")
+    replay.add_argument('--av2-split', default='val',
+                        help='--layout av2: the split folder')
     _add_av2_parser(sub)
     _add_nuscenes_parser(sub)
     return parser.parse_args(argv)
+
+
+def _add_label_arguments(parser, default_scale, relative_to):
+    parser.add_argument('--label-scale', type=float, default=default_scale,
+                        help=f'2D label size {relative_to}')
+    parser.add_argument('--annotator-distance', type=float, default=60.0,
+                        help='the 2D labels show every map element within '
+                        'this distance of the camera, metres')
 
 
 def _add_av2_parser(sub):
@@ -83,10 +111,12 @@ def _add_av2_parser(sub):
                      metavar=('X0', 'Y0', 'Z0', 'X1', 'Y1', 'Z1'),
                      help='perception range, ego frame, metres')
     av2.add_argument('--image-scale', type=float, default=1.0,
-                     help='image and label size relative to the cameras '
-                     '(1: 2048 x 1550, images linked)')
+                     help='image size relative to the cameras (1: 2048 x '
+                     '1550, images linked)')
+    _add_label_arguments(av2, 1.0, 'relative to the cameras (1: 2048 x '
+                         '1550, whatever the image scale)')
     av2.add_argument('--label-width', type=int, default=2,
-                     help='2D label line width, pixels')
+                     help='2D label line width, label pixels')
     av2.add_argument('--undistort', action='store_true',
                      help='remove the lens distortion from the images')
     av2.add_argument('--frames-from', choices=['lidar', 'poses'],
@@ -100,12 +130,13 @@ def _add_av2_parser(sub):
 
 
 def _convert_av2(args):
-    from projects.maprf.datasets.av2 import AV2Settings, convert_av2
     settings = AV2Settings(
         pc_range=tuple(args.pc_range), image_scale=args.image_scale,
         label_width=args.label_width, images=not args.no_images,
         undistort=args.undistort, frames_from=args.frames_from,
-        frame_stride=args.frame_stride, max_frames=args.max_frames)
+        frame_stride=args.frame_stride, max_frames=args.max_frames,
+        label_scale=args.label_scale,
+        annotator_distance=args.annotator_distance)
     summary = convert_av2(args.root, args.out, settings, args.split_file,
                           args.split)
     for split, counts in summary.items():
@@ -138,21 +169,22 @@ def _add_nuscenes_parser(sub):
                       help='perception range, ego frame (x forward), '
                       'metres')
     nusc.add_argument('--image-scale', type=float, default=1.0,
-                      help='image and label size relative to the cameras '
-                      '(1: 1600 x 900, images linked)')
+                      help='image size relative to the cameras (1: 1600 x '
+                      '900, images linked)')
+    _add_label_arguments(nusc, 1.0, 'relative to the cameras (1: 1600 x '
+                         '900, whatever the image scale)')
     nusc.add_argument('--label-width', type=int, default=2,
-                      help='2D label line width, pixels')
+                      help='2D label line width, label pixels')
     nusc.add_argument('--lidar-sweeps', type=int, default=5,
                       help='LiDAR sweeps per frame for the vertex heights')
 
 
 def _convert_nuscenes(args):
-    from projects.maprf.datasets.nuscenes import (NuScenesSettings,
-                                                  convert_nuscenes)
     settings = NuScenesSettings(
         pc_range=tuple(args.pc_range), image_scale=args.image_scale,
         label_width=args.label_width, images=not args.no_images,
-        lidar_sweeps=args.lidar_sweeps)
+        lidar_sweeps=args.lidar_sweeps, label_scale=args.label_scale,
+        annotator_distance=args.annotator_distance)
     summary = convert_nuscenes(args.root, args.version, args.out, settings,
                                args.split_file, args.split)
     for split, counts in summary.items():
@@ -167,9 +199,11 @@ def main(argv=None):
     args = parse_args(argv)
     if args.kind == 'synthetic':
         try:
-            settings = WorldSettings(terrain=args.terrain, rig=args.rig,
-                                     image_scale=args.image_scale,
-                                     frames=args.frames)
+            settings = WorldSettings(
+                terrain=args.terrain, rig=args.rig,
+                image_scale=args.image_scale, frames=args.frames,
+                label_scale=args.label_scale,
+                annotator_distance=args.annotator_distance)
             create_synthetic(args.out, settings,
                              dict(train=args.scenes, val=args.val_scenes),
                              args.seed)
@@ -186,14 +220,24 @@ def main(argv=None):
         except (ValueError, FileNotFoundError, ImportError, OSError) as e:
             sys.exit(f'error: {e}')
     else:
-        from projects.maprf.datasets.synthetic.av2_replay import create_replay
         try:
-            create_replay(args.out, args.log, args.val_logs,
-                          WorldSettings(rig=args.rig,
-                                        image_scale=args.image_scale))
-        except (ValueError, FileNotFoundError, ImportError) as e:
+            _replay(args)
+        except (ValueError, FileNotFoundError, ImportError, OSError) as e:
             sys.exit(f'error: {e}')
     print(f'done: {args.out}')
+
+
+def _replay(args):
+    settings = WorldSettings(rig=args.rig, image_scale=args.image_scale,
+                             label_scale=args.label_scale,
+                             annotator_distance=args.annotator_distance)
+    if args.layout == 'maprf':
+        create_replay(args.out, args.log, args.val_logs, settings)
+        return
+    for seed, log in enumerate(args.log):  # the seeds of the maprf layout
+        folder = write_replay_log(log, args.out, args.av2_split, settings,
+                                  seed)
+        print(f'written: {folder}')
 
 
 if __name__ == '__main__':

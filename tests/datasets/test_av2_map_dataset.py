@@ -43,8 +43,12 @@ def test_samples(data_root):
     assert front['K'].shape == (3, 3) and front['cam2ego'].shape == (4, 4)
     # the camera looks forward: its optical axis is the ego's x axis
     assert front['cam2ego'][0, 2] > 0.99
+    # 2D labels at the cameras' resolution, the image downscaled
+    assert front['label_size'] == (1550, 2048)
+    assert np.isclose(front['label_K'][0, 0], front['K'][0, 0] * 1550 / 78,
+                      rtol=0.01)
     labels = sample['labels2d'][1]
-    assert labels['semantic'].shape == (78, 102)
+    assert labels['semantic'].shape == (1550, 2048)
     assert labels['instance'].dtype == np.int32
     assert (labels['semantic'] != 255).any()
 

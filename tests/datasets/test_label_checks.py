@@ -58,9 +58,9 @@ def test_bad_pairs_are_named(break_it, message):
     assert 'frame/001 CAM_FRONT' in str(error.value)
 
 
-def test_the_camera_size_is_checked():
+def test_the_label_size_is_checked():
     semantic, instance = _pair()
-    with pytest.raises(ValueError, match='the camera is 16x12'):
+    with pytest.raises(ValueError, match='label intrinsics are for 16x12'):
         check_labels2d(semantic, instance, 3, 'cam', size=(16, 12))
 
 
@@ -79,3 +79,14 @@ def test_the_dataset_checks_what_it_reads(tmp_path):
     assert 'unknown class ids [9]' in text
     assert cam['name'] in text and osp.basename(cam['semantic']) in text
     dataset[3]  # the other frames still load
+    # labels of the image's size where the info file says 3 x
+    image = cv2.imread(dataset.data_list[3]['cams'][0]['image'])
+    cam = dataset.data_list[3]['cams'][0]
+    for key in ('semantic', 'instance'):
+        labels = cv2.imread(cam[key], cv2.IMREAD_UNCHANGED)
+        cv2.imwrite(cam[key], cv2.resize(labels, image.shape[1::-1],
+                                         interpolation=cv2.INTER_NEAREST))
+    with pytest.raises(ValueError, match=f'labels are {image.shape[1]}x'
+                       f'{image.shape[0]}, the camera\'s label intrinsics '
+                       f'are for {3 * image.shape[1]}x{3 * image.shape[0]}'):
+        dataset[3]

@@ -31,8 +31,12 @@ def test_samples(data_root):
     assert front['image'].shape == (90, 160, 3)  # 1600 x 900 at 0.1
     assert front['image'].std() > 10  # a real, re-encoded image
     assert front['cam2ego'][0, 2] > 0.99
+    # 2D labels at the camera's resolution, the image downscaled
+    assert front['label_size'] == (1600, 900)
+    assert np.isclose(front['label_K'][0, 0], front['K'][0, 0] * 10,
+                      rtol=0.01)
     labels = sample['labels2d'][0]
-    assert labels['semantic'].shape == (90, 160)
+    assert labels['semantic'].shape == (900, 1600)
     assert labels['instance'].dtype == np.int32
     assert (labels['semantic'] != 255).any()
     assert sample['neighbours'] == {'-2.0': None, '2.0': None}

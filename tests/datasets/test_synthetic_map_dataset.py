@@ -1,5 +1,6 @@
 """The synthetic dataset class: made on first use, the sample contract,
 bad files, label sets, and no GT in samples."""
+import json
 import os
 import shutil
 
@@ -34,7 +35,11 @@ def test_first_use_generates_and_serves_the_contract(data_root):
     cam, labels = sample['cams'][0], sample['labels2d'][0]
     assert cam['image'].dtype == np.uint8 and cam['image'].shape[2] == 3
     assert cam['K'].shape == (3, 3) and cam['cam2ego'].shape == (4, 4)
-    assert labels['semantic'].shape == cam['image'].shape[:2]
+    # 2D labels at 3 x the images' size, with their own intrinsics
+    height, width = cam['image'].shape[:2]
+    assert cam['label_size'] == (3 * width, 3 * height)
+    assert labels['semantic'].shape == (3 * height, 3 * width)
+    assert np.allclose(cam['label_K'][:2, :2], 3 * cam['K'][:2, :2])
     assert labels['instance'].dtype == np.int32
     assert set(np.unique(labels['semantic'])) <= {0, 1, 2, 255}
     assert sample['neighbours']['2.0'] == 'syn-val-0000/019'
@@ -63,12 +68,52 @@ def test_label_set_and_no_gt_needed(data_root, tmp_path):
         MapJSONSample('syn-train-0000/002', [0],
                       [np.array([[0, 0, 0], [5, 0, 0.]])])
     ], with_scores=False)
+    with pytest.raises(ValueError, match=r"labels for 1 of the 20 frames "
+                       r"of split 'train'"):
+        SyntheticMapDataset(root, 'train', WORLD, SCENES, label_file=labels)
     dataset = SyntheticMapDataset(root, 'train', WORLD, SCENES,
-                                  label_file=labels)
+                                  label_file=labels, min_label_coverage=0)
     assert dataset[2]['labels3d'].points.shape == (1, 20, 3)
     assert len(dataset[3]['labels3d']) == 0  # frames without labels
     dataset.set_label_file(None)
     assert 'labels3d' not in dataset[2]
+
+
+def _label_set(path, dataset, **meta):
+    """A label set with an entry for every frame and this meta."""
+    dump_map_json(path, [
+        MapJSONSample(info['token'], [0], [np.array([[0, 0, 0], [5, 0, 0.]])])
+        for info in dataset.data_list
+    ], meta=meta, with_scores=False)
+    return path
+
+
+def test_label_sets_made_otherwise_are_refused(data_root, tmp_path):
+    dataset = SyntheticMapDataset(data_root, 'train', WORLD, SCENES)
+    identity = dict(generator=dataset.data_meta['generator'],
+                    seed=dataset.data_meta['seed'],
+                    settings=dataset.data_meta['settings'])
+    good = _label_set(str(tmp_path / 'good.json'), dataset, split='train',
+                      label_set='ipm', generator=dict(mode='elevation'),
+                      source=identity)
+    dataset.set_label_file(good, dict(label_set='ipm',
+                                      generator=dict(mode='elevation')))
+    assert len(dataset[0]['labels3d']) == 1
+    with pytest.raises(ValueError, match="generator.mode: recorded "
+                       "'elevation', asked 'flat'") as info:
+        dataset.set_label_file(good, dict(generator=dict(mode='flat')))
+    assert good in str(info.value)
+    other_split = _label_set(str(tmp_path / 'val.json'), dataset,
+                             split='val')
+    with pytest.raises(ValueError, match="split: recorded 'val', asked "
+                       "'train'"):
+        dataset.set_label_file(other_split)
+    other_root = _label_set(str(tmp_path / 'other.json'), dataset,
+                            source=dict(identity, seed=identity['seed'] + 1))
+    with pytest.raises(ValueError, match='source.seed'):
+        dataset.set_label_file(other_root)
+    with pytest.raises(ValueError, match="round: not recorded"):
+        dataset.set_label_file(good, dict(round=1))
 
 
 def test_missing_and_truncated_files_are_named(data_root, tmp_path):
@@ -96,3 +141,27 @@ def test_missing_and_truncated_files_are_named(data_root, tmp_path):
     with pytest.raises(ValueError, match='other world settings'):
         SyntheticMapDataset(root, 'train', dict(WORLD, terrain='flat'),
                             SCENES)
+
+
+def test_info_files_without_label_sizes_still_load(tmp_path):
+    """A data root written before labels had their own size: labels of the
+    image's size, the image's intrinsics."""
+    root = str(tmp_path / 'old')
+    world = dict(WORLD, label_scale=1)
+    SyntheticMapDataset(root, 'train', world, dict(train=1))
+    path = os.path.join(root, 'infos', 'train.json')
+    with open(path) as f:
+        info = json.load(f)
+    for frame in info['frames']:
+        for cam in frame['cams']:
+            for key in ('label_width', 'label_height', 'label_K'):
+                del cam[key]
+    with open(path, 'w') as f:
+        json.dump(info, f)
+    for load_images in (True, False):
+        dataset = SyntheticMapDataset(root, 'train', world, dict(train=1),
+                                      load_images=load_images)
+        cam = dataset[0]['cams'][0]
+        assert np.array_equal(cam['label_K'], cam['K'])
+        assert cam['label_size'] == (info['frames'][0]['cams'][0]['width'],
+                                     info['frames'][0]['cams'][0]['height'])

@@ -1,11 +1,16 @@
-"""tools/create_data.py av2 on the real AV2 fixture log (no images)."""
+"""tools/create_data.py av2 on the real AV2 fixture log (no images), and
+on the fixture's replay written as a sensor log (with its images), through
+IPM labels and training."""
 import json
 import os
 import os.path as osp
 import subprocess
 import sys
 
+import numpy as np
 import pytest
+
+from projects.maprf.structures import load_map_json
 
 LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'
 
@@ -60,3 +65,61 @@ def test_errors_are_reported(repo_root, tmp_path):
                 str(tmp_path / 'out'), '--split-file', str(split_file))
     assert proc.returncode != 0 and str(split_file) in proc.stderr
     assert not osp.exists(tmp_path / 'out')
+    split_file.write_text(json.dumps({'../../etc': [LOG_ID]}))
+    proc = tool(repo_root, '--root', str(tmp_path / 'root'), '--out',
+                str(tmp_path / 'out'), '--split-file', str(split_file))
+    assert proc.returncode != 0 and 'Traceback' not in proc.stderr
+    assert f"{split_file}: split name '../../etc' cannot be" in proc.stderr
+    assert not osp.exists(tmp_path / 'out')
+
+
+def _run(repo_root, *args):
+    proc = subprocess.run([sys.executable, *args], capture_output=True,
+                          text=True, cwd=repo_root,
+                          env=dict(os.environ, OMP_NUM_THREADS='1'))
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
+    return proc.stdout + proc.stderr
+
+
+def test_the_replay_runs_the_real_path_end_to_end(repo_root, tmp_path):
+    """The replay written as an Argoverse 2 sensor log, converted by
+    create_data.py av2 with its images, labelled by IPM at the recorded
+    ego height and trained on by the tiny MapQR."""
+    pytest.importorskip('av2')
+    sensor_root = str(tmp_path / 'av2')
+    out = _run(repo_root, 'tools/create_data.py', 'av2-replay', '--log',
+               _fixture_log(repo_root), '--out', sensor_root, '--layout',
+               'av2', '--image-scale', '0.03')
+    assert f'written: {sensor_root}/val/{LOG_ID}' in out
+    data = str(tmp_path / 'data')
+    out = _run(repo_root, 'tools/create_data.py', 'av2', '--root',
+               sensor_root, '--out', data, '--max-frames', '6')
+    assert 'val: 1 logs, 6 frames (0 discarded' in out
+    with open(osp.join(data, 'infos', 'val.json')) as f:
+        cam = json.load(f)['frames'][0]['cams'][0]
+    assert osp.islink(osp.join(data, cam['image']))  # the rendered JPEG
+    with open(osp.join(data, 'meta.json')) as f:
+        ego_height = json.load(f)['ego_height']
+    labels = []
+    for extra in ([], ['--ground-height', str(-ego_height)]):
+        labels.append(str(tmp_path / f'ipm{len(labels)}.json'))
+        _run(repo_root, 'tools/make_labels.py', 'ipm', '--data', data,
+             '--split', 'val', '--out', labels[-1], '--quiet', *extra)
+    sets = [load_map_json(path).samples for path in labels]
+    assert list(sets[0]) == list(sets[1]) and len(sets[0]) == 6
+    for token, sample in sets[0].items():
+        assert len(sample) and all(
+            np.array_equal(a, b) for a, b in zip(sample.polylines,
+                                                 sets[1][token].polylines))
+    work = str(tmp_path / 'work')
+    options = [f'train_dataloader.dataset.data_root={data}',
+               'train_dataloader.dataset.split=val',
+               f'train_dataloader.dataset.label_file={data}/gt/val.json',
+               f'val_dataloader.dataset.data_root={data}',
+               f'val_evaluator.gt_file={data}/gt/val.json',
+               'model.bev_encoder.bev_size=(10,20)']
+    out = _run(repo_root, 'tools/train.py',
+               'tests/tools/configs/mapqr_tiny_av2_gt.py', '--work-dir', work,
+               '--cfg-options', *options)
+    assert 'chamfer/3d/mAP' in out
+    assert osp.isfile(osp.join(work, 'epoch_1.pth'))

@@ -3,12 +3,15 @@
 # (MapQR's 0.3 scale of 2048 x 1550), frames at the LiDAR sweeps. The
 # portrait front-centre camera (1550 x 2048) is squeezed to the same size
 # (its intrinsics scaled to match: the geometry stays right, its aspect
-# does not).
+# does not); its 2D labels, at the cameras' resolution, likewise to
+# 2048 x 1550 for the PV head.
 data_root = 'data/av2'
 train_gt_file = data_root + '/gt/train.json'
 ipm_label_file = data_root + '/labels/ipm_elevation_train.json'
 dataset_type = 'AV2MapDataset'
-pipeline = [dict(type='PackMapInputs', image_size=(464, 608))]
+pipeline = [
+    dict(type='PackMapInputs', image_size=(464, 608), label_size=(1550, 2048))
+]
 
 train_dataloader = dict(
     batch_size=4,

@@ -1,5 +1,6 @@
 # The embedded synthetic world (hilly roads, nuScenes-like 6-camera rig at
-# 112 x 63). Generated in data_root on first use; see docs/data.md.
+# 112 x 63, 2D labels at 3 x: 336 x 189, of every element within 60 m of
+# the camera). Generated in data_root on first use; see docs/data.md.
 data_root = 'data/synthetic'
 # Label sets of the training split that configs name: the GT (the fully
 # supervised upper bound only) and the elevation-IPM weak labels.

@@ -2,12 +2,13 @@
 world."""
 from .av2_map_dataset import AV2MapDataset
 from .base_map_dataset import BaseMapDataset
+from .labels2d_noise import Labels2DNoise
 from .nuscenes_map_dataset import NuScenesMapDataset
 from .synthetic_map_dataset import SyntheticMapDataset
 from .toy_map_dataset import ToyMapDataset
 from .transforms import PackMapInputs
 
 __all__ = [
-    'AV2MapDataset', 'BaseMapDataset', 'NuScenesMapDataset',
+    'AV2MapDataset', 'BaseMapDataset', 'Labels2DNoise', 'NuScenesMapDataset',
     'PackMapInputs', 'SyntheticMapDataset', 'ToyMapDataset'
 ]

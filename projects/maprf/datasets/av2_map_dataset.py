@@ -13,9 +13,10 @@ class AV2MapDataset(BaseMapDataset):
     """A split of a converted Argoverse 2 data root (sample contract of
     :class:`BaseMapDataset`): 7 ring cameras per frame, frames at the
     LiDAR sweeps (10 Hz), tokens ``<log_id>/<frame>``. Every other keyword
-    argument (``label_file``, ``label_generator``, ``num_points``,
-    ``load_images``, ``load_labels2d``, ``labels2d_dir``, ``pipeline``,
-    ``test_mode``) is :class:`BaseMapDataset`'s.
+    argument (``label_file``, ``label_expect``, ``min_label_coverage``,
+    ``num_points``, ``load_images``, ``load_labels2d``, ``labels2d_dir``,
+    ``labels2d_noise``, ``pipeline``, ``test_mode``) is
+    :class:`BaseMapDataset`'s.
 
     Args:
         data_root (str): the converted data root.

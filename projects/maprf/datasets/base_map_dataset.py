@@ -6,33 +6,32 @@ the same info file, ``infos/<split>.json``::
     {"meta": {...}, "frames": [{"token": "<scene>/<frame>", "scene": ...,
        "frame_index": 12, "timestamp": 1.2, "ego2global": 4 x 4,
        "cams": [{"name", "image", "semantic", "instance", "width",
-                 "height", "K": 3 x 3, "cam2ego": 4 x 4}],
+                 "height", "K": 3 x 3, "cam2ego": 4 x 4, "label_width",
+                 "label_height", "label_K": 3 x 3}],
        "neighbours": {"-2.0": "<scene>/<frame>" or null, "2.0": ...}}]}
 
 (paths relative to the data root), and this class serves it as the sample
 contract (see docs/data.md). The 3D GT map is never part of a sample: the
 optional ``labels3d`` come from the label set the config names (weak or
 pseudo labels, or the GT file only for the fully supervised upper bound).
+A dataset only reads label sets; generators make them
+(``projects.maprf.label_generators``).
 """
-import json
 import os.path as osp
 from typing import Optional, Sequence
 
 import numpy as np
 from mmengine.dataset import BaseDataset
-from mmengine.dist import barrier, get_rank, is_distributed
-from mmengine.logging import print_log
 
-from ..registry import LABEL_GENERATORS
-from ..structures import MAP_CLASSES, MapElements, load_map_json
-from ..utils import read_image
+from ..structures import (MAP_CLASSES, MapElements, data_identity,
+                          labels2d_file_names, load_map_json,
+                          provenance_mismatches)
+from ..utils import read_image, read_json
+from .info_schema import check_frame, label_geometry
 from .label_checks import check_labels2d
+from .labels2d_noise import Labels2DNoise
 
 __all__ = ['BaseMapDataset']
-
-_FRAME_KEYS = ('token', 'scene', 'frame_index', 'timestamp', 'ego2global',
-               'cams', 'neighbours')
-_CAM_KEYS = ('name', 'image', 'semantic', 'instance', 'K', 'cam2ego')
 
 
 class BaseMapDataset(BaseDataset):
@@ -41,9 +40,13 @@ class BaseMapDataset(BaseDataset):
     Each sample is a dict: ``token``, ``scene``, ``frame_index``,
     ``timestamp``, ``ego2global`` (4, 4); ``cams``: per camera ``name``,
     ``image`` ((H, W, 3) uint8 RGB, or its path with ``load_images=False``),
-    ``K`` (3, 3) and ``cam2ego`` (4, 4); ``labels2d``: per camera
-    ``semantic`` ((H, W) uint8 class id, 255 none) and ``instance`` ((H, W)
-    int32, 0 none; both checked on load by :func:`.check_labels2d`);
+    ``K`` (3, 3) of the image, ``cam2ego`` (4, 4), ``label_K`` (3, 3) and
+    ``label_size`` ((W', H') pixels, or None where neither the info file
+    nor a loaded image gives it) of its 2D labels (the image's where the
+    info file has no label keys); ``labels2d``: per camera ``semantic``
+    ((H', W') uint8 class id, 255 none) and ``instance`` ((H', W') int32,
+    0 none; both checked on load by :func:`.check_labels2d`, then made
+    noisy with ``labels2d_noise``);
     ``neighbours``: offset (seconds, str) -> token or None;
     and, with a label set, ``labels3d`` (MapElements, ego frame; empty for
     frames the set has no entry for).
@@ -52,11 +55,12 @@ class BaseMapDataset(BaseDataset):
         data_root (str): the dataset folder.
         info_file (str): the info file, relative to ``data_root``.
         label_file (str, optional): a label set (map JSON) for
-            ``labels3d``.
-        label_generator (dict, optional): a ``LABEL_GENERATORS`` config
-            (e.g. ``dict(type='IPMLabeler')``) that makes ``label_file``
-            from this split's 2D labels if the file does not exist yet
-            (rank 0 of a distributed run; the others wait). Resumable.
+            ``labels3d``; checked by :meth:`set_label_file`.
+        label_expect (dict, optional): provenance the label set must
+            record (e.g. ``dict(label_set='ipm', generator=dict(
+            mode='elevation'))``; see :meth:`set_label_file`).
+        min_label_coverage (float): the least share of the split's frames
+            the label set must have an entry for.
         num_points (int): points per element of ``labels3d``.
         load_images (bool): load the images (False: their paths).
         load_labels2d (bool): load the 2D labels (False: their paths).
@@ -64,6 +68,10 @@ class BaseMapDataset(BaseDataset):
             of the info file's (users' own): per frame and camera
             ``<labels2d_dir>/<token>/<camera>_semantic.png`` and
             ``..._instance.png`` (docs/data.md); every file must exist.
+        labels2d_noise (dict, optional): :class:`.Labels2DNoise` settings
+            (``jitter``, ``drop``, ``flip``, ``split``, ``seed``), applied
+            to the 2D labels on load, the same for a seed, frame and
+            camera in every process; None: clean labels.
         pipeline (Sequence): transforms applied to each sample.
         test_mode (bool): mmengine's test mode.
     """
@@ -74,89 +82,115 @@ class BaseMapDataset(BaseDataset):
                  data_root: str,
                  info_file: str,
                  label_file: Optional[str] = None,
-                 label_generator: Optional[dict] = None,
+                 label_expect: Optional[dict] = None,
+                 min_label_coverage: float = 0.9,
                  num_points: int = 20,
                  load_images: bool = True,
                  load_labels2d: bool = True,
                  labels2d_dir: Optional[str] = None,
+                 labels2d_noise: Optional[dict] = None,
                  pipeline: Sequence = (),
                  test_mode: bool = False):
         self.labels2d_dir = labels2d_dir
+        #: the noise made on loading 2D labels (falsy: none)
+        self.labels2d_noise = Labels2DNoise.from_dict(labels2d_noise)
         self.num_points = num_points
         self.load_images = load_images
         self.load_labels2d = load_labels2d
+        self.min_label_coverage = min_label_coverage
         self.label_file = None
         self._labels = {}
+        #: the split's name (the info file's stem, e.g. 'train')
+        self.split = osp.splitext(osp.basename(info_file))[0]
         super().__init__(
             ann_file=info_file,
             data_root=data_root,
             pipeline=list(pipeline),
             test_mode=test_mode,
             serialize_data=False)
-        if label_generator is not None:
-            self._make_label_set(label_file, label_generator)
-        self.set_label_file(label_file)
+        meta_file = osp.join(self.data_root, 'meta.json')
+        #: the data root's own description (``meta.json``; {} if none)
+        self.data_meta = (read_json(meta_file, 'data root description')
+                          if osp.isfile(meta_file) else {})
         self._index = {info['token']: i for i, info in
                        enumerate(self.data_list)}
+        self.set_label_file(label_file, label_expect)
 
     def load_data_list(self) -> list:
         """Reads and checks the info file; paths become absolute."""
-        try:
-            with open(self.ann_file, encoding='utf-8') as f:
-                frames = json.load(f)['frames']
-        except FileNotFoundError:
-            raise FileNotFoundError(
-                f'info file not found: {self.ann_file}') from None
-        except (json.JSONDecodeError, KeyError, TypeError) as e:
-            raise ValueError(f'{self.ann_file}: not a MapRF info file '
-                             f'({e!r}); truncated or corrupt?') from None
-        for i, frame in enumerate(frames):
-            missing = [k for k in _FRAME_KEYS if k not in frame]
-            if missing:
-                raise ValueError(
-                    f'{self.ann_file}: frame {i} '
-                    f'({frame.get("token", "no token")}) lacks {missing}')
+        info = read_json(self.ann_file, 'info file')
+        if not isinstance(info, dict) or not isinstance(info.get('frames'),
+                                                        list):
+            raise ValueError(f'{self.ann_file}: not a MapRF info file (no '
+                             'list of frames); truncated or corrupt?')
+        frames = info['frames']
+        for frame in frames:
+            check_frame(frame, self.ann_file)
             for cam in frame['cams']:
-                missing = [k for k in _CAM_KEYS if k not in cam]
-                if missing:
-                    raise ValueError(
-                        f'{self.ann_file}: frame {frame["token"]}, camera '
-                        f'{cam.get("name", "?")} lacks {missing}')
                 for key in ('image', 'semantic', 'instance'):
                     cam[key] = osp.join(self.data_root, cam[key])
         if self.labels2d_dir is not None:
             _use_labels2d_dir(frames, self.labels2d_dir)
         return frames
 
-    def _make_label_set(self, label_file, label_generator):
-        if label_file is None:
-            raise ValueError('label_generator needs a label_file to write')
-        # rank 0 decides and makes it; every rank waits for it
-        if get_rank() == 0 and not osp.exists(label_file):
-            # label generators import datasets: import on use
-            from ..label_generators import write_label_set
-            print_log(f'Making the label set {label_file} with '
-                      f'{label_generator} (first use)', logger='current')
-            frames = BaseMapDataset(self.data_root,
-                                    osp.abspath(self.ann_file),
-                                    load_images=False,
-                                    labels2d_dir=self.labels2d_dir)
-            split = osp.splitext(osp.basename(self.ann_file))[0]
-            write_label_set(LABEL_GENERATORS.build(label_generator),
-                            frames, label_file, split)
-        if is_distributed():
-            barrier()
-
-    def set_label_file(self, label_file: Optional[str]) -> None:
+    def set_label_file(self, label_file: Optional[str],
+                       expect: Optional[dict] = None) -> None:
         """Serves ``labels3d`` from this label set from now on (None: no
         ``labels3d``).
 
+        The set must fit this dataset: where its ``meta`` records a
+        ``split`` it must be this split's, where it records the data
+        root's identity (``source``) it must be this data root's (a moved
+        root keeps its identity; without one, the recorded ``data_root``
+        path must be this one), every entry of ``expect`` must be recorded
+        alike, and it must have entries for at least
+        ``min_label_coverage`` of the split's frames.
+
         Args:
             label_file (str, optional): a map JSON label set.
+            expect (dict, optional): provenance it must record (dicts
+                compare key by key).
+
+        Raises:
+            ValueError: the set does not fit, naming the file and each
+                difference (or the split and the counts).
         """
-        self._labels = {} if label_file is None else load_map_json(
-            label_file).samples
-        self.label_file = label_file
+        if label_file is None:
+            self._labels, self.label_file = {}, None
+            return
+        labels = load_map_json(label_file)
+        problems = provenance_mismatches(labels.meta, self._expected(
+            labels.meta, expect))
+        if problems:
+            raise ValueError(
+                f'{label_file}: this label set was not made for this '
+                f'dataset ({self.data_root}, split {self.split}): '
+                + '; '.join(problems) + '. Make it again (e.g. delete it '
+                'and rerun) or point label_file elsewhere')
+        covered = sum(info['token'] in labels.samples
+                      for info in self.data_list)
+        if covered < self.min_label_coverage * len(self.data_list):
+            raise ValueError(
+                f'{label_file}: labels for {covered} of the '
+                f'{len(self.data_list)} frames of split {self.split!r} '
+                f'({self.ann_file}), fewer than min_label_coverage='
+                f'{self.min_label_coverage}; the rest would train as '
+                'background')
+        self._labels, self.label_file = labels.samples, label_file
+
+    def _expected(self, recorded: dict, expect: Optional[dict]) -> dict:
+        """What a label set's meta must record to fit this dataset."""
+        want = dict(expect or {})
+        if 'split' in recorded:
+            want.setdefault('split', self.split)
+        identity = data_identity(self.data_meta)
+        if isinstance(recorded.get('source'), dict) and identity:
+            # compare what the set recorded of the data root's identity
+            want.setdefault('source', {k: identity.get(k)
+                                       for k in recorded['source']})
+        elif 'data_root' in recorded:
+            want.setdefault('data_root', osp.abspath(self.data_root))
+        return want
 
     def index_of(self, token: str) -> int:
         """The index of the frame with this token."""
@@ -171,15 +205,21 @@ class BaseMapDataset(BaseDataset):
         sample = dict(info)
         sample['ego2global'] = np.asarray(info['ego2global'], np.float64)
         cams, labels2d = [], []
-        for cam in info['cams']:
+        for k, cam in enumerate(info['cams']):
+            image = (_read(cam['image'], info, cam) if self.load_images
+                     else cam['image'])
+            label_K, label_size = label_geometry(cam)
+            if label_size is None and isinstance(image, np.ndarray):
+                label_size = image.shape[1], image.shape[0]
             cams.append(
-                dict(name=cam['name'],
-                     image=_read(cam['image'], info, cam)
-                     if self.load_images else cam['image'],
+                dict(name=cam['name'], image=image,
                      K=np.asarray(cam['K'], np.float64),
-                     cam2ego=np.asarray(cam['cam2ego'], np.float64)))
+                     cam2ego=np.asarray(cam['cam2ego'], np.float64),
+                     label_K=label_K, label_size=label_size))
             if self.load_labels2d:
-                labels2d.append(self._labels2d(info, cam, cams[-1]['image']))
+                labels2d.append(self._labels2d(
+                    info, cam, label_size,
+                    info['frame_index'] * len(info['cams']) + k, k))
             else:
                 labels2d.append(dict(semantic=cam['semantic'],
                                      instance=cam['instance']))
@@ -191,20 +231,21 @@ class BaseMapDataset(BaseDataset):
                                   labels.to_elements(self.num_points))
         return sample
 
-    def _labels2d(self, info, cam, image):
+    def _labels2d(self, info, cam, size, slot, index):
+        """A camera's 2D labels, checked against the labels' size, then
+        made noisy (``slot``: the camera's index in the scene)."""
         semantic = _read(cam['semantic'], info, cam, color=False)
         instance = _read(cam['instance'], info, cam, color=False)
-        if isinstance(image, np.ndarray):
-            size = image.shape[1], image.shape[0]
-        elif 'width' in cam and 'height' in cam:
-            size = cam['width'], cam['height']
-        else:
-            size = None
+        num_classes = len(self.metainfo['classes'])
         check_labels2d(
-            semantic, instance, len(self.metainfo['classes']),
+            semantic, instance, num_classes,
             f'{info["token"]} {cam["name"]} ({cam["semantic"]}, '
             f'{cam["instance"]})', size)
-        return dict(semantic=semantic, instance=instance.astype(np.int32))
+        instance = instance.astype(np.int32)
+        if self.labels2d_noise:
+            semantic, instance = self.labels2d_noise.apply(
+                semantic, instance, num_classes, info['token'], index, slot)
+        return dict(semantic=semantic, instance=instance)
 
     def prepare_data(self, idx: int):
         return self.pipeline(self.load_sample(self.get_data_info(idx)))
@@ -224,9 +265,8 @@ def _use_labels2d_dir(frames, folder):
     missing = []
     for frame in frames:
         for cam in frame['cams']:
-            stem = osp.join(folder, frame['token'], cam['name'])
-            cam['semantic'] = f'{stem}_semantic.png'
-            cam['instance'] = f'{stem}_instance.png'
+            cam['semantic'], cam['instance'] = labels2d_file_names(
+                folder, frame['token'], cam['name'])
             missing += [p for p in (cam['semantic'], cam['instance'])
                         if not osp.isfile(p)]
     if missing:

@@ -23,7 +23,9 @@ def check_labels2d(semantic: np.ndarray, instance: np.ndarray,
             belongs to one class.
         num_classes (int): class ids run from 0 to num_classes - 1.
         where (str): what to name in errors (frame, camera, files).
-        size (tuple, optional): the camera's (width, height), pixels.
+        size (tuple, optional): the labels' (width, height) that the
+            camera's label intrinsics are for (the info file's
+            ``label_width`` and ``label_height``), pixels.
     """
     if semantic.ndim != 2 or instance.ndim != 2:
         raise ValueError(f'{where}: label images must be single-channel, got '
@@ -33,8 +35,9 @@ def check_labels2d(semantic: np.ndarray, instance: np.ndarray,
                          f'instance {instance.shape[::-1]} sizes differ')
     if size is not None and tuple(semantic.shape[::-1]) != tuple(size):
         raise ValueError(f'{where}: labels are {semantic.shape[1]}x'
-                         f'{semantic.shape[0]}, the camera is '
-                         f'{size[0]}x{size[1]}')
+                         f'{semantic.shape[0]}, the camera\'s label '
+                         f'intrinsics are for {size[0]}x{size[1]} '
+                         '(label_width x label_height)')
     labelled = semantic != NO_CLASS
     classes = np.unique(semantic[labelled])
     unknown = classes[classes >= num_classes]

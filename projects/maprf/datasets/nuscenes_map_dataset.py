@@ -14,8 +14,9 @@ class NuScenesMapDataset(BaseMapDataset):
     :class:`BaseMapDataset`): 6 cameras per frame, frames at the samples
     (keyframes, 2 Hz), tokens ``<scene>/<frame>``, e.g.
     ``scene-0061/000``. Every other keyword argument (``label_file``,
-    ``label_generator``, ``num_points``, ``load_images``,
-    ``load_labels2d``, ``labels2d_dir``, ``pipeline``, ``test_mode``) is
+    ``label_expect``, ``min_label_coverage``, ``num_points``,
+    ``load_images``, ``load_labels2d``, ``labels2d_dir``,
+    ``labels2d_noise``, ``pipeline``, ``test_mode``) is
     :class:`BaseMapDataset`'s.
 
     Args:

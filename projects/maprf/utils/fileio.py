@@ -1,10 +1,20 @@
-"""Atomic file writing: a reader never sees a half-written file."""
+"""File I/O helpers: atomic writes (a reader never sees a half-written
+file) and JSON reading whose errors name the file."""
 import contextlib
+import gzip
 import json
 import os
 import tempfile
 
-__all__ = ['atomic_write', 'dump_json_atomic']
+__all__ = ['atomic_write', 'dump_json_atomic', 'read_json']
+
+
+def _umask():
+    """The process's umask (set to 077, at worst stricter, for an instant
+    while it is read)."""
+    mask = os.umask(0o077)
+    os.umask(mask)
+    return mask
 
 
 @contextlib.contextmanager
@@ -29,6 +39,7 @@ def atomic_write(path, mode='w', encoding='utf-8'):
     try:
         with os.fdopen(
                 fd, mode, encoding=None if 'b' in mode else encoding) as f:
+            os.fchmod(fd, 0o666 & ~_umask())  # as open() makes it, not 600
             yield f
             f.flush()
             os.fsync(f.fileno())
@@ -44,3 +55,31 @@ def dump_json_atomic(obj, path, **kwargs):
     :func:`atomic_write`); ``kwargs`` go to :func:`json.dump`."""
     with atomic_write(path) as f:
         json.dump(obj, f, **kwargs)
+
+
+def read_json(path, what: str = 'JSON file'):
+    """Reads a JSON file (gzip-compressed if its name ends in ``.gz``);
+    errors name the file. Only JSON is parsed: nothing is unpickled.
+
+    Args:
+        path (str): the file.
+        what (str): what the file is, for messages, e.g. ``'split file'``.
+
+    Returns:
+        The decoded JSON value (dict, list, str, number, bool or None).
+
+    Raises:
+        FileNotFoundError: no such file (naming ``what`` and the path).
+        ValueError: the file is not valid JSON, UTF-8 or gzip: truncated or
+            corrupt (naming the path and ``what``).
+    """
+    opener = gzip.open if os.fspath(path).endswith('.gz') else open
+    try:
+        with opener(path, 'rt', encoding='utf-8') as f:
+            return json.load(f)
+    except FileNotFoundError:
+        raise FileNotFoundError(f'{what} not found: {path}') from None
+    except (json.JSONDecodeError, UnicodeDecodeError, EOFError,
+            gzip.BadGzipFile) as e:
+        raise ValueError(f'{path} ({what}): not valid JSON ({e}); a '
+                         'truncated or corrupt file?') from None

@@ -4,12 +4,13 @@ import shapely
 from projects.maprf.datasets.synthetic.road_network import (EXTENT,
                                                             random_layout)
 
+LAYOUTS = [random_layout(np.random.default_rng(seed)) for seed in range(30)]
+
 
 def test_layouts_have_every_class_and_sane_geometry():
     seen = set()
     junctions = 0
-    for seed in range(12):
-        layout = random_layout(np.random.default_rng(seed))
+    for layout in LAYOUTS[:12]:
         junctions += layout.junction is not None
         outline = layout.description.road.boundary
         for label, points in layout.elements:
@@ -28,22 +29,21 @@ def test_layouts_have_every_class_and_sane_geometry():
             assert any(
                 all(np.min(np.linalg.norm(ring - c, axis=1)) < 1e-9
                     for c in corners) for ring in rings)
-        # roads run out of the scene: boundaries end at its edge (1 m in),
-        # never around an artificial road end
-        edge = shapely.box(-EXTENT + 1, -EXTENT + 1, EXTENT - 1,
-                           EXTENT - 1).boundary
-        for label, points in layout.elements:
-            if label == 2:
-                for end in (points[0], points[-1]):
-                    assert edge.distance(shapely.Point(end)) < 1e-6
-        # boundaries are not cut in two at the outline's seam
-        ends = np.array([p[[0, -1]] for label, p in layout.elements
-                         if label == 2]).reshape(-1, 2)
-        if len(ends) > 1:
-            gaps = np.linalg.norm(ends[:, None] - ends[None], axis=-1)
-            owner = np.arange(len(ends)) // 2
-            gaps[owner[:, None] == owner[None]] = np.inf  # own two ends
-            assert gaps.min() > 1e-6
+        # boundaries are the closed rings of the drivable area, every one
+        # of its exterior and interior rings once (as in Argoverse 2); the
+        # roads run out of the scene, so the exterior runs along its edge
+        rings = [shapely.LinearRing(p) for label, p in layout.elements
+                 if label == 2]
+        road_rings = [ring for polygon in shapely.get_parts(
+            layout.description.road)
+            for ring in (polygon.exterior, *polygon.interiors)]
+        assert len(rings) == len(road_rings)
+        for ring in road_rings:
+            assert sum(shapely.hausdorff_distance(ring, r) < 0.03
+                       for r in rings) == 1
+        edge = shapely.box(-EXTENT, -EXTENT, EXTENT, EXTENT).boundary
+        assert any(edge.distance(shapely.Point(p)) < 1e-6
+                   for ring in rings for p in ring.coords)
         if layout.side_lanes:  # the side road has dividers too
             side = shapely.MultiLineString(
                 [lane.points for lane in layout.side_lanes])
@@ -55,3 +55,41 @@ def test_layouts_have_every_class_and_sane_geometry():
                 for label, p in layout.elements if label == 0)
     assert seen == {0, 1, 2}
     assert 0 < junctions < 12
+
+
+def test_crossings_are_quadrilaterals_spanning_the_road():
+    skews, depths = [], []
+    for layout in LAYOUTS:
+        road = layout.description.road
+        for corners, along in layout.description.crossings:
+            assert corners.shape == (4, 2)
+            normal = np.array([-along[1], along[0]])
+            for a, b in ((0, 3), (1, 2)):  # the edges across the road
+                edge = corners[b] - corners[a]
+                # from curb to curb (ends 0 to 0.4 m beyond, +-0.2 m jitter)
+                assert road.contains(shapely.Point(corners[[a, b]].mean(0)))
+                for end in corners[[a, b]]:
+                    assert road.boundary.distance(shapely.Point(end)) < 0.5
+                skews.append(np.degrees(np.arccos(
+                    abs(edge @ normal) / np.linalg.norm(edge))))
+            back, front = corners[[0, 3]].mean(0), corners[[1, 2]].mean(0)
+            depths.append(abs((front - back) @ along) * np.cos(
+                np.radians(skews[-1])))
+    assert 2.8 < min(depths) and max(depths) < 6.5  # 3 to 6 m deep
+    assert max(skews) > 15  # skewed where the arms meet at an angle
+    assert np.median(skews) > 3  # and not rectangles (jittered corners)
+
+
+def test_a_median_gives_two_dividers_and_a_boundary_within_a_metre():
+    islands = 0
+    for layout in LAYOUTS:
+        dividers = [shapely.LineString(p) for label, p in layout.elements
+                    if label == 0]
+        for polygon in shapely.get_parts(layout.description.road):
+            for ring in polygon.interiors:  # an island's boundary
+                islands += 1
+                near = [d for d in dividers if d.distance(ring) < 1.0]
+                assert len(near) >= 2
+                # one on each side: the island lies between them
+                assert near[0].distance(near[1]) > ring.distance(near[0])
+    assert islands >= 5

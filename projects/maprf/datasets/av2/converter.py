@@ -1,6 +1,7 @@
 """Converts Argoverse 2 sensor logs into a MapRF data root, resumably.
 
-Files (the layout of the synthetic generator, one scene per log)::
+Files (the converters' layout, :mod:`..converters.split_assembly`, one
+scene per log)::
 
     meta.json                         converter and settings
     infos/<split>.json                frames (BaseMapDataset's info format)
@@ -15,15 +16,19 @@ Tokens are ``<log_id>/<frame>`` (frame: 3-digit index among the kept
 frames), timestamps seconds (the sensor's nanoseconds / 1e9). GT: the
 log's map elements (:mod:`.map_extractor`) in each frame's ego frame,
 clipped to the perception range in XY (pieces under 0.5 m dropped; z is
-not clipped). 2D labels: those elements projected into every camera with
-the synthetic world's rasteriser, without occlusion (a label behind a
-building or vehicle is still drawn) and with the pinhole model (the lens
-distortion is ignored unless the images are undistorted). A log is
-written into ``<split>/.<log_id>.partial/`` and renamed when complete;
-the split's info and GT files are written (atomically) once all its logs
-are done.
+not clipped). 2D labels: the log's map elements within the annotator's
+distance of each camera (default 60 m, whatever the perception range)
+projected into it (:mod:`..converters.label_projection`) at the label
+scale (default 1: the camera's full resolution, whatever the image
+scale), without occlusion (a label behind a building or vehicle is still
+drawn) and with the pinhole model (the lens distortion is ignored unless
+the images are undistorted). A log is written into
+``<split>/.<log_id>.partial/`` and renamed when complete; the split's
+info and GT files are written (atomically) once all its logs are done.
+``meta.json`` records ``ego_height``, the ego origin's height above the
+map's ground surface (the median of the logs', about 0.33 m; see
+:func:`.log_reader.ego_height`), over the logs of the latest run.
 """
-import json
 import os.path as osp
 from dataclasses import asdict, dataclass
 from typing import Optional
@@ -31,17 +36,14 @@ from typing import Optional
 import numpy as np
 from tqdm import tqdm
 
-from ...structures import dump_map_json
-from ...structures.map_json import MapJSONSample
-from ...utils import dump_json_atomic
-from ..scene_writer import (check_common_settings, frame_info, scene_folder,
-                            write_frame_labels)
-from ..synthetic.create import check_settings
-from ..synthetic.generator import (assemble_split, frame_elements,
-                                   neighbour_frames, scene_done)
-from ..synthetic.rigs import CameraRig, scale_rig
+from ..converters import (CameraRig, assemble_split, check_common_settings,
+                          check_instance_ids, check_settings, frame_elements,
+                          nearby_elements, neighbour_frames, place_image,
+                          read_scene_frames, record_meta, scale_rig,
+                          scene_done, scene_folder, write_frame, write_meta,
+                          write_scene_files)
+from ..info_schema import frame_name
 from .frames import AV2Log, read_log
-from .images import place_image
 from .splits import find_logs
 
 __all__ = ['AV2Settings', 'write_log', 'convert_av2']
@@ -58,7 +60,7 @@ class AV2Settings:
             perception range, ego frame, metres (GT is clipped in XY).
         image_scale (float): image size relative to the cameras' full
             resolution (2048 x 1550; the front centre camera is portrait).
-        label_width (int): width of the 2D label lines, pixels.
+        label_width (int): width of the 2D label lines, label pixels.
         images (bool): link or write the camera images (False: the info
             names where they would be; no image file is read).
         undistort (bool): remove the lens distortion from the images.
@@ -68,6 +70,10 @@ class AV2Settings:
         max_camera_offset (float): largest camera to frame time offset,
             seconds.
         neighbour_offsets (tuple): auxiliary frame offsets, seconds.
+        label_scale (float): 2D label size relative to the cameras' full
+            resolution (1: native).
+        annotator_distance (float): the 2D labels show the map elements
+            within this distance of the camera, metres.
     """
 
     pc_range: tuple = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
@@ -80,6 +86,8 @@ class AV2Settings:
     max_frames: Optional[int] = None
     max_camera_offset: float = 0.025
     neighbour_offsets: tuple = (-2.0, 2.0)
+    label_scale: float = 1.0
+    annotator_distance: float = 60.0
 
     def __post_init__(self):
         check_common_settings(self)
@@ -88,29 +96,32 @@ class AV2Settings:
 
 
 def _write_frames(folder, split, log: AV2Log, rig: CameraRig,
-                  settings: AV2Settings):
+                  label_rig: CameraRig, settings: AV2Settings):
     """Writes labels (and images) of every frame under ``folder``; returns
     the frame infos and GT samples."""
     stamps = np.array([f.timestamp_ns for f in log.frames]) / 1e9
     neighbours = neighbour_frames(stamps, settings.neighbour_offsets)
     infos, gt = [], []
     for f, frame in enumerate(log.frames):
-        pieces = frame_elements(log.elements, frame.ego2global,
-                                settings.pc_range)
-        frame_rig = CameraRig(rig.names, rig.sizes, rig.K, frame.cam2ego)
-        cams = write_frame_labels(folder, osp.join(split, log.log_id),
-                                  f'{f:03d}', pieces, frame_rig,
-                                  settings.label_width)
+        entry, sample = write_frame(
+            folder, split, log.log_id, f, stamps[f], frame.ego2global,
+            frame_elements(log.elements, frame.ego2global,
+                           settings.pc_range), neighbours[f],
+            label_pieces=nearby_elements(log.elements, frame.ego2global,
+                                         settings.annotator_distance),
+            rig=CameraRig(rig.names, rig.sizes, rig.K, frame.cam2ego),
+            label_rig=CameraRig(label_rig.names, label_rig.sizes,
+                                label_rig.K, frame.cam2ego),
+            label_width=settings.label_width,
+            max_distance=settings.annotator_distance)
         if settings.images:
             for k, name in enumerate(rig.names):
                 place_image(frame.images[k],
-                            osp.join(folder, f'{f:03d}', f'{name}.jpg'),
+                            osp.join(folder, frame_name(f), f'{name}.jpg'),
                             log.rig.sizes[k], rig.sizes[k], log.rig.K[k],
                             log.distortion[k], settings.undistort)
-        infos.append(frame_info(log.log_id, f, stamps[f], frame.ego2global,
-                                cams, neighbours[f]))
-        gt.append(MapJSONSample(infos[-1]['token'], [p[1] for p in pieces],
-                                [p[2] for p in pieces]))
+        infos.append(entry)
+        gt.append(sample)
     return infos, gt
 
 
@@ -125,19 +136,16 @@ def write_log(out: str, split: str, log: AV2Log,
         log (AV2Log): the read log.
         settings (AV2Settings): the conversion settings.
     """
-    if len(log.elements) >= 2**16:
-        raise ValueError(f'log {log.log_id}: more than 65535 map elements; '
-                         'instance masks are 16-bit PNGs')
+    check_instance_ids(log.elements, f'log {log.log_id}')
     rig = scale_rig(log.rig, settings.image_scale)
+    label_rig = scale_rig(log.rig, settings.label_scale)
     with scene_folder(out, split, log.log_id) as folder:
-        infos, gt = _write_frames(folder, split, log, rig, settings)
-        dump_map_json(
-            osp.join(out, 'gt', 'parts', split, f'{log.log_id}.json'), gt,
-            meta=dict(source=f'Argoverse 2 log {log.log_id}'),
-            with_scores=False)
-        dump_json_atomic(dict(scene=log.log_id, frames=infos,
-                              discarded=log.discarded),
-                         osp.join(folder, 'frames.json'))
+        infos, gt = _write_frames(folder, split, log, rig, label_rig,
+                                  settings)
+        write_scene_files(out, split, log.log_id, folder, infos, gt,
+                          f'Argoverse 2 log {log.log_id}',
+                          dict(discarded=log.discarded,
+                               ego_height=log.ego_height))
 
 
 def convert_av2(root: str, out: str, settings: AV2Settings,
@@ -170,21 +178,26 @@ def convert_av2(root: str, out: str, settings: AV2Settings,
             log = read_log(log_dir, settings.images, settings.frames_from,
                            settings.frame_stride, settings.max_frames,
                            settings.max_camera_offset)
-            if not osp.exists(osp.join(out, 'meta.json')):
-                dump_json_atomic(meta, osp.join(out, 'meta.json'), indent=1)
+            write_meta(out, meta)
             write_log(out, split, log, settings)
         names = [i for i, _ in entries]
         assemble_split(out, split, names, meta)
         summary[split] = _summary(out, split, names)
+    heights = [h for counts in summary.values()
+               for h in counts.pop('ego_heights')]
+    record_meta(out, ego_height=round(float(np.median(heights)), 4))
     return summary
 
 
 def _summary(out, split, names):
-    """Logs, frames and discarded frames of a finished split."""
+    """Logs, frames and discarded frames of a finished split, and the
+    logs' ego heights."""
     frames = discarded = 0
+    heights = []
     for name in names:
-        with open(osp.join(out, split, name, 'frames.json')) as f:
-            info = json.load(f)
+        info = read_scene_frames(out, split, name)
         frames += len(info['frames'])
         discarded += info.get('discarded', 0)
-    return dict(logs=len(names), frames=frames, discarded=discarded)
+        heights.append(info['ego_height'])
+    return dict(logs=len(names), frames=frames, discarded=discarded,
+                ego_heights=heights)

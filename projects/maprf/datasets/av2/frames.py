@@ -15,9 +15,10 @@ from typing import List, Optional
 
 import numpy as np
 
-from .log_reader import (RING_CAMERAS, read_poses, read_ring_rig,
-                         read_vector_map, resample_timestamps,
-                         sensor_timestamps)
+from ...utils import check_path_name
+from .log_reader import (RING_CAMERAS, ego_height, read_ground_height,
+                         read_poses, read_ring_rig, read_vector_map,
+                         resample_timestamps, sensor_timestamps)
 from .map_extractor import log_map_elements
 
 __all__ = ['AV2Frame', 'AV2Log', 'read_log']
@@ -55,6 +56,8 @@ class AV2Log:
         distortion (ndarray): (C, 3) radial coefficients k1, k2, k3.
         elements (list[WorldElement]): GT map elements, city frame.
         frames (list[AV2Frame]): the kept frames, in time order.
+        ego_height (float): the ego origin's height above the map's ground
+            surface (median over the log's poses), metres.
         discarded (int): frames dropped for bad synchronisation.
     """
 
@@ -63,6 +66,7 @@ class AV2Log:
     distortion: np.ndarray
     elements: list
     frames: List[AV2Frame]
+    ego_height: float
     discarded: int = 0
 
 
@@ -96,7 +100,8 @@ def _frame_stamps(log_dir, frames_from, pose_stamps):
 def read_log(log_dir: str, images: bool = True, frames_from: str = 'lidar',
              frame_stride: int = 1, max_frames: Optional[int] = None,
              max_camera_offset: float = 0.025) -> AV2Log:
-    """Reads one log: calibration, poses, map, frames, matched cameras.
+    """Reads one log: calibration, poses, map, ground height (for the ego
+    height), frames, matched cameras.
 
     Args:
         log_dir (str): the log folder.
@@ -112,7 +117,7 @@ def read_log(log_dir: str, images: bool = True, frames_from: str = 'lidar',
         AV2Log
     """
     log_dir = osp.normpath(log_dir)
-    log_id = osp.basename(log_dir)
+    log_id = check_path_name(osp.basename(log_dir), f'{log_dir}: log id')
     if frame_stride < 1:
         raise ValueError(f'frame_stride must be >= 1, got {frame_stride}')
     rig, distortion = read_ring_rig(log_dir, RING_CAMERAS)
@@ -144,4 +149,5 @@ def read_log(log_dir: str, images: bool = True, frames_from: str = 'lidar',
         frames.append(AV2Frame(int(stamps[f]), poses[pose_index[f]],
                                cam2ego, cam_files[f]))
     return AV2Log(log_id, rig, distortion, elements, frames,
+                  ego_height(poses, read_ground_height(log_dir)),
                   int((~keep).sum()))

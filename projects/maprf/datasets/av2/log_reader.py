@@ -3,7 +3,9 @@
 A log folder (``ROOT/<split>/<log_id>/``) holds ``calibration/``
 (``intrinsics.feather``, ``egovehicle_SE3_sensor.feather``),
 ``city_SE3_egovehicle.feather`` (ego poses, nanosecond timestamps),
-``map/log_map_archive_*.json`` (the 3D vector map) and
+``map/log_map_archive_*.json`` (the 3D vector map),
+``map/*_ground_height_surface____*.npy`` with ``map/*___img_Sim2_city.json``
+(the ground height at 30 cm) and
 ``sensors/{lidar,cameras/<camera>}/<timestamp_ns>.{feather,jpg}``.
 Every reader names the file it could not read; the devkit's own errors
 (pyarrow, JSON, KeyError) are turned into ``ValueError`` with the path.
@@ -11,17 +13,19 @@ Frames: ego (x forward, y left, z up, rear axle), city (the log's map
 frame), cameras with OpenCV axes (x right, y down, z forward).
 """
 from pathlib import Path
-from typing import Optional, Sequence, Tuple
+from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 import torch
+from scipy import ndimage
 
 from ...geometry import make_transform, rotation_from_quaternion
-from ..synthetic.rigs import CameraRig
+from ..converters import CameraRig
 
 __all__ = [
     'RING_CAMERAS', 'import_av2', 'read_ring_rig', 'read_poses',
-    'read_vector_map', 'sensor_timestamps', 'resample_timestamps'
+    'read_vector_map', 'read_ground_height', 'ego_height',
+    'sensor_timestamps', 'resample_timestamps'
 ]
 
 #: The 7 ring cameras, in MapTRv2's order.
@@ -156,6 +160,64 @@ def read_vector_map(log_dir: str):
     except Exception as e:  # JSON errors, KeyError on missing fields
         raise ValueError(f'{files[0]}: cannot read the vector map '
                          f'({type(e).__name__}: {e})') from None
+
+
+def read_ground_height(log_dir: str) -> Callable:
+    """The log's ground-height surface as a function.
+
+    Args:
+        log_dir (str): the log folder.
+
+    Returns:
+        callable: ``height(x, y)`` -> z of the ground at city XY (arrays
+        of one shape), metres; bilinear between the raster's cells, cells
+        without a height filled with the nearest known one.
+    """
+    import_av2()  # the install hint if the devkit is missing
+    from av2.map.map_api import GroundHeightLayer
+    folder = Path(log_dir) / 'map'
+    try:
+        layer = GroundHeightLayer.from_file(folder)
+    except Exception as e:  # RuntimeError on missing files, JSON errors
+        raise ValueError(f'{folder}: cannot read the ground-height surface '
+                         f'({type(e).__name__}: {e})') from None
+    array = np.asarray(layer.array, np.float64)
+    missing = np.isnan(array)
+    if missing.all():
+        raise ValueError(f'{folder}: the ground-height raster has no valid '
+                         'cell')
+    if missing.any():
+        index = ndimage.distance_transform_edt(
+            missing, return_distances=False, return_indices=True)
+        array = array[tuple(index)]
+    sim2 = layer.array_Sim2_city
+
+    def height(x, y):
+        xy = np.stack([np.asarray(x, np.float64),
+                       np.asarray(y, np.float64)], -1)
+        img = sim2.transform_from(xy.reshape(-1, 2)).reshape(xy.shape)
+        return ndimage.map_coordinates(
+            array, [img[..., 1].ravel(), img[..., 0].ravel()], order=1,
+            mode='nearest').reshape(xy.shape[:-1])
+
+    return height
+
+
+def ego_height(ego2global: np.ndarray, ground: Callable) -> float:
+    """How high the ego frame's origin rides above the ground: the median
+    over poses of the origin's z minus the ground's under it.
+
+    Args:
+        ego2global (ndarray): (T, 4, 4) ego to city poses, metres.
+        ground (callable): ``ground(x, y)`` -> z, city frame, metres
+            (:func:`read_ground_height`).
+
+    Returns:
+        float: metres (about 0.33 for Argoverse 2's rear-axle origin).
+    """
+    origin = np.asarray(ego2global)[:, :3, 3]
+    return float(np.median(origin[:, 2] - ground(origin[:, 0],
+                                                 origin[:, 1])))
 
 
 def sensor_timestamps(folder: str, suffix: str) -> np.ndarray:

@@ -16,7 +16,7 @@ every frame of the log:
 All points keep the map's own heights (the AV2 map is 3D; where a union
 creates a vertex, GEOS interpolates its z). Frame: city, metres. Clipping
 to a frame's perception range happens later (:func:`frame_elements` of the
-synthetic generator), so a clipped ring becomes open pieces.
+converters' kit), so a clipped ring becomes open pieces.
 
 Differences from MapTRv2 (also in docs/datasets.md): MapTRv2 takes as
 dividers the boundaries between neighbouring non-intersection lanes,
@@ -35,11 +35,11 @@ import numpy as np
 import shapely
 from shapely.geometry.polygon import orient
 
-from ..synthetic.road_network import line_parts
-from ..synthetic.world import WorldElement
+from ...structures import line_parts, polygon_parts, union_rings
+from ..converters import WorldElement
 
-__all__ = ['overlap_groups', 'polygon_parts', 'union_rings', 'map_dividers',
-           'map_crossings', 'map_boundaries', 'log_map_elements']
+__all__ = ['overlap_groups', 'map_dividers', 'map_crossings',
+           'map_boundaries', 'log_map_elements']
 
 #: MapTRv2 merges crossings whose long axes agree to 1 - |cos| < 0.01.
 CROSSING_ANGLE = float(np.degrees(np.arccos(0.99)))
@@ -116,24 +116,6 @@ def map_dividers(avm) -> List[np.ndarray]:
     return out
 
 
-def polygon_parts(geometry) -> list:
-    """The non-empty polygons of a geometry (made valid; any nesting).
-
-    Args:
-        geometry: a shapely geometry.
-
-    Returns:
-        list: shapely Polygons.
-    """
-    out = []
-    for part in shapely.get_parts(shapely.make_valid(geometry)):
-        if part.geom_type == 'Polygon':
-            out += [] if part.is_empty else [part]
-        elif hasattr(part, 'geoms'):
-            out += polygon_parts(part)
-    return out
-
-
 def map_crossings(avm, max_angle: float = CROSSING_ANGLE
                   ) -> List[np.ndarray]:
     """Pedestrian crossings, overlapping parallel ones merged.
@@ -175,25 +157,6 @@ def map_boundaries(avm) -> List[np.ndarray]:
              if len(area.xyz) >= 3
              for p in polygon_parts(shapely.Polygon(area.xyz))]
     return union_rings(areas)
-
-
-def union_rings(polygons: Sequence) -> List[np.ndarray]:
-    """The rings of the union of polygons: every exterior (clockwise) and
-    interior (counter-clockwise) ring, as closed polylines.
-
-    Args:
-        polygons (Sequence): shapely polygons (2D or 3D; where the union
-            creates a vertex, GEOS interpolates its z).
-
-    Returns:
-        list[ndarray]: closed rings (V, D), first point repeated last.
-    """
-    out = []
-    for polygon in polygon_parts(shapely.union_all(list(polygons))):
-        polygon = orient(polygon, -1.0)
-        for ring in [polygon.exterior, *polygon.interiors]:
-            out.append(np.asarray(ring.coords))
-    return out
 
 
 def log_map_elements(avm, crossing_angle: float = CROSSING_ANGLE

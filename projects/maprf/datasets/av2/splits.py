@@ -5,54 +5,20 @@ The original split is the dataset's folders (``ROOT/{train,val,test}/
 split (StreamMapNet's new AV2 split has 749 train and 149 val logs; the
 list is not shipped here): a JSON object mapping log ids to split names,
 ``{"<log_id>": "train", ...}``, or split names to lists of log ids,
-``{"train": ["<log_id>", ...], "val": [...]}``. The logs are found in any
-of the folders.
+``{"train": ["<log_id>", ...], "val": [...]}`` (read by
+:func:`..converters.split_file.load_split_file`). The logs are found in
+any of the folders.
 """
-import json
 import os
 import os.path as osp
 from typing import Dict, List, Optional, Sequence
 
-__all__ = ['FOLDERS', 'load_split_file', 'find_logs']
+from ..converters import load_split_file
+
+__all__ = ['FOLDERS', 'find_logs']
 
 #: The dataset's split folders.
 FOLDERS = ('train', 'val', 'test')
-
-
-def load_split_file(path: str, item: str = 'log') -> Dict[str, str]:
-    """Reads a split file.
-
-    Args:
-        path (str): the JSON file.
-        item (str): what the file lists, for messages ('log' ids of
-            Argoverse 2, 'scene' names of nuScenes).
-
-    Returns:
-        dict[str, str]: item -> split name.
-    """
-    try:
-        with open(path, encoding='utf-8') as f:
-            spec = json.load(f)
-    except FileNotFoundError:
-        raise FileNotFoundError(f'split file not found: {path}') from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise ValueError(f'{path}: not a JSON split file ({e})') from None
-    if not isinstance(spec, dict) or not spec:
-        raise ValueError(f'{path}: a split file is a non-empty JSON object')
-    if all(isinstance(v, list) for v in spec.values()):
-        mapping = {}
-        for split, logs in spec.items():
-            for log in logs:
-                if log in mapping and mapping[log] != split:
-                    raise ValueError(f'{path}: {item} {log} is in the splits '
-                                     f'{mapping[log]} and {split}')
-                mapping[str(log)] = split
-        return mapping
-    if all(isinstance(v, str) for v in spec.values()):
-        return dict(spec)
-    raise ValueError(f'{path}: values must all be split names ({item} -> '
-                     f'split) or all lists of {item}s (split -> '
-                     f'{item}s)')
 
 
 def _listed(root: str) -> Dict[str, str]:

@@ -1,7 +1,8 @@
 """nuScenes: reading the tables and LiDAR sweeps, GT map elements from the
 map expansion (after MapTR's converter) with heights from the LiDAR, and
 conversion into a MapRF data root (see docs/datasets.md)."""
-from .converter import NuScenesSettings, convert_nuscenes, write_scene
+from .converter import (FramePieces, NuScenesSettings, convert_nuscenes,
+                        frame_pieces, write_scene)
 from .lidar_heights import (EGO_BOX, SOURCES, GroundHeights,
                             fit_ground_plane, load_sweep, sweep_points)
 from .map_expansion import (MapExpansion, expansion_path, load_map_expansion,
@@ -11,7 +12,8 @@ from .splits import VERSIONS, find_scenes, original_split
 from .tables import NuScenesTables, pose_matrix, read_table, read_tables
 
 __all__ = [
-    'NuScenesSettings', 'convert_nuscenes', 'write_scene', 'EGO_BOX',
+    'FramePieces', 'NuScenesSettings', 'convert_nuscenes', 'frame_pieces',
+    'write_scene', 'EGO_BOX',
     'SOURCES', 'GroundHeights', 'fit_ground_plane', 'load_sweep',
     'sweep_points', 'MapExpansion', 'expansion_path', 'load_map_expansion',
     'scene_map_elements', 'scene_region', 'CAMERAS', 'LIDAR',

@@ -1,7 +1,7 @@
 """Converts nuScenes scenes into a MapRF data root, resumably.
 
-Files (the layout of the synthetic generator and the Argoverse 2
-converter, one folder per scene)::
+Files (the converters' layout, :mod:`..converters.split_assembly`, one
+folder per scene)::
 
     meta.json                          converter, release and settings
     infos/<split>.json                 frames (BaseMapDataset's info format)
@@ -18,13 +18,18 @@ scene), timestamps seconds (the LiDAR keyframe's microseconds / 1e6). GT:
 the scene's map elements (:mod:`.map_expansion`) in each frame's ego
 frame, clipped to the perception range in XY (pieces under 0.5 m dropped,
 as for Argoverse 2), densified to at most ``vertex_spacing`` between
-vertices, with heights from the frame's LiDAR (:mod:`.lidar_heights`).
-2D labels: those elements projected into the 6 cameras, without
-occlusion. A scene is written into ``<split>/.<scene>.partial/`` and
-renamed when complete; a split's info and GT files are written
-(atomically) once all its scenes are done.
+vertices, with heights from the frame's LiDAR (:mod:`.lidar_heights`, one
+ground model per frame from the returns within the annotator's distance).
+2D labels: the scene's map elements within the annotator's distance of
+each camera (default 60 m, whatever the perception range), with heights
+alike, projected into the 6 cameras at the label scale (default 1: 1600 x
+900, whatever the image scale), without occlusion. A scene is written into
+``<split>/.<scene>.partial/`` and renamed when complete; a split's info
+and GT files are written (atomically) once all its scenes are done.
+``meta.json`` records ``ego_height``, the ego origin's height above the
+LiDAR's ground plane (minus its height at the origin; the median over the
+frames of a scene, then over the run's scenes), where a plane was fitted.
 """
-import json
 import os.path as osp
 from dataclasses import asdict, dataclass
 from typing import Optional
@@ -32,16 +37,14 @@ from typing import Optional
 import numpy as np
 from tqdm import tqdm
 
-from ...structures import densify_polyline, dump_map_json
-from ...structures.map_json import MapJSONSample
-from ...utils import dump_json_atomic
-from ..av2.images import place_image
-from ..scene_writer import (check_common_settings, frame_info, scene_folder,
-                            write_frame_labels)
-from ..synthetic.create import check_settings
-from ..synthetic.generator import (assemble_split, frame_elements,
-                                   neighbour_frames, scene_done)
-from ..synthetic.rigs import CameraRig, scale_rig
+from ...structures import densify_polyline
+from ..converters import (CAMERA_REACH, CameraRig, assemble_split,
+                          check_common_settings, check_instance_ids,
+                          check_settings, frame_elements, nearby_elements,
+                          neighbour_frames, place_image, read_scene_frames,
+                          record_meta, scale_rig, scene_done, scene_folder,
+                          write_frame, write_meta, write_scene_files)
+from ..info_schema import frame_name
 from .lidar_heights import SOURCES, GroundHeights, sweep_points
 from .map_expansion import (load_map_expansion, scene_map_elements,
                             scene_region)
@@ -49,12 +52,10 @@ from .scenes import NuScenesScene, read_scene
 from .splits import find_scenes
 from .tables import read_tables
 
-__all__ = ['NuScenesSettings', 'frame_pieces', 'write_scene',
+__all__ = ['NuScenesSettings', 'FramePieces', 'frame_pieces', 'write_scene',
            'convert_nuscenes']
 
 GENERATOR = 'maprf-nuscenes-1'
-#: Extra border of the LiDAR returns kept around the range, metres.
-LIDAR_MARGIN = 2.0
 
 
 @dataclass
@@ -66,7 +67,7 @@ class NuScenesSettings:
             perception range, ego frame, metres (GT is clipped in XY).
         image_scale (float): image size relative to the cameras' full
             resolution (1600 x 900).
-        label_width (int): width of the 2D label lines, pixels.
+        label_width (int): width of the 2D label lines, label pixels.
         images (bool): link or write the camera images (False: the info
             names where they would be; no image file is read).
         lidar_sweeps (int): LiDAR sweeps per frame for the heights (the
@@ -78,6 +79,10 @@ class NuScenesSettings:
         height_percentile (float): the vertex height is this percentile
             of those returns' heights.
         neighbour_offsets (tuple): auxiliary frame offsets, seconds.
+        label_scale (float): 2D label size relative to the cameras' full
+            resolution (1: native).
+        annotator_distance (float): the 2D labels show the map elements
+            within this distance of the camera, metres.
     """
 
     pc_range: tuple = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
@@ -89,6 +94,8 @@ class NuScenesSettings:
     height_radius: float = 1.0
     height_percentile: float = 20.0
     neighbour_offsets: tuple = (-2.0, 2.0)
+    label_scale: float = 1.0
+    annotator_distance: float = 60.0
 
     def __post_init__(self):
         check_common_settings(self)
@@ -102,61 +109,95 @@ class NuScenesSettings:
                              f'{self.height_percentile}')
 
 
-def frame_pieces(elements, frame, settings: NuScenesSettings):
-    """One frame's GT pieces with LiDAR heights.
+@dataclass
+class FramePieces:
+    """One frame's map element pieces with LiDAR heights.
+
+    Attributes:
+        gt (list): (instance id, class id, points (V, 3) ego frame,
+            metres) per GT piece, clipped to the perception range.
+        labels (list): the same for the pieces the 2D labels are drawn
+            from (within the annotator's reach, :func:`nearby_elements`).
+        sources (ndarray): (4,) how many GT vertices got their height from
+            each of :data:`.lidar_heights.SOURCES`.
+        ego_height (float, optional): the ego origin's height above the
+            ground plane, metres (None without a plane).
+    """
+
+    gt: list
+    labels: list
+    sources: np.ndarray
+    ego_height: Optional[float]
+
+
+def frame_pieces(elements, frame, settings: NuScenesSettings) -> FramePieces:
+    """One frame's GT and label pieces with LiDAR heights (one ground
+    model from the returns within the annotator's reach).
 
     Args:
         elements (list[WorldElement]): the scene's elements, global frame.
         frame (NuScenesFrame): the frame.
-        settings (NuScenesSettings): range, spacing and height settings.
+        settings (NuScenesSettings): range, distance, spacing and height
+            settings.
 
     Returns:
-        tuple: ``pieces`` (list of (instance id, class id, points (V, 3)
-        ego frame, metres)) and ``sources`` (4,) how many vertices got
-        their height from each of :data:`.lidar_heights.SOURCES`.
+        FramePieces
     """
-    r = settings.pc_range
-    box = (r[0] - LIDAR_MARGIN, r[1] - LIDAR_MARGIN, r[3] + LIDAR_MARGIN,
-           r[4] + LIDAR_MARGIN)
-    ground = GroundHeights(sweep_points(frame.sweeps, box),
+    reach = settings.annotator_distance + CAMERA_REACH
+    ground = GroundHeights(sweep_points(frame.sweeps,
+                                        (-reach, -reach, reach, reach)),
                            settings.height_radius,
                            settings.height_percentile)
-    pieces, sources = [], np.zeros(len(SOURCES), np.int64)
-    for instance_id, label, points in frame_elements(
-            elements, frame.ego2global, settings.pc_range):
-        points, source = ground.polyline(
-            densify_polyline(points, settings.vertex_spacing))
-        pieces.append((instance_id, label, points))
-        sources += np.bincount(source, minlength=len(SOURCES))
-    return pieces, sources
+    out = []
+    for pieces in (frame_elements(elements, frame.ego2global,
+                                  settings.pc_range),
+                   nearby_elements(elements, frame.ego2global,
+                                   settings.annotator_distance)):
+        sources = np.zeros(len(SOURCES), np.int64)
+        lifted = []
+        for instance_id, label, points in pieces:
+            points, source = ground.polyline(
+                densify_polyline(points, settings.vertex_spacing))
+            lifted.append((instance_id, label, points))
+            sources += np.bincount(source, minlength=len(SOURCES))
+        out.append((lifted, sources))
+    height = (None if ground.plane is None else
+              -float(ground.plane_z(np.zeros((1, 2)))[0]))
+    return FramePieces(out[0][0], out[1][0], out[0][1], height)
 
 
 def _write_frames(folder, split, scene: NuScenesScene, rig: CameraRig,
-                  elements, settings: NuScenesSettings):
+                  label_rig: CameraRig, elements,
+                  settings: NuScenesSettings):
     """Labels (and images) of every frame under ``folder``; returns the
-    frame infos, GT samples and height sources."""
+    frame infos, GT samples, height sources and the frames' ego heights
+    (where a ground plane was fitted)."""
     stamps = np.array([f.timestamp for f in scene.frames])
     neighbours = neighbour_frames(stamps, settings.neighbour_offsets)
-    infos, gt = [], []
+    infos, gt, heights = [], [], []
     sources = np.zeros(len(SOURCES), np.int64)
     for f, frame in enumerate(scene.frames):
-        pieces, counts = frame_pieces(elements, frame, settings)
-        sources += counts
-        frame_rig = CameraRig(rig.names, rig.sizes, rig.K, frame.cam2ego)
-        cams = write_frame_labels(folder, osp.join(split, scene.name),
-                                  f'{f:03d}', pieces, frame_rig,
-                                  settings.label_width)
+        pieces = frame_pieces(elements, frame, settings)
+        sources += pieces.sources
+        if pieces.ego_height is not None:
+            heights.append(pieces.ego_height)
+        entry, sample = write_frame(
+            folder, split, scene.name, f, stamps[f], frame.ego2global,
+            pieces.gt, neighbours[f], label_pieces=pieces.labels,
+            rig=CameraRig(rig.names, rig.sizes, rig.K, frame.cam2ego),
+            label_rig=CameraRig(label_rig.names, label_rig.sizes,
+                                label_rig.K, frame.cam2ego),
+            label_width=settings.label_width,
+            max_distance=settings.annotator_distance)
         if settings.images:
             for k, name in enumerate(rig.names):
                 place_image(frame.images[k],
-                            osp.join(folder, f'{f:03d}', f'{name}.jpg'),
+                            osp.join(folder, frame_name(f), f'{name}.jpg'),
                             scene.rig.sizes[k], rig.sizes[k],
                             scene.rig.K[k], np.zeros(3))
-        infos.append(frame_info(scene.name, f, stamps[f], frame.ego2global,
-                                cams, neighbours[f]))
-        gt.append(MapJSONSample(infos[-1]['token'], [p[1] for p in pieces],
-                                [p[2] for p in pieces]))
-    return infos, gt, sources
+        infos.append(entry)
+        gt.append(sample)
+    return infos, gt, sources, heights
 
 
 def write_scene(out: str, split: str, scene: NuScenesScene, elements,
@@ -171,21 +212,30 @@ def write_scene(out: str, split: str, scene: NuScenesScene, elements,
         elements (list[WorldElement]): its map elements, global frame.
         settings (NuScenesSettings): the conversion settings.
     """
-    if len(elements) >= 2**16:
-        raise ValueError(f'scene {scene.name}: more than 65535 map '
-                         'elements; instance masks are 16-bit PNGs')
+    check_instance_ids(elements, f'scene {scene.name}')
     rig = scale_rig(scene.rig, settings.image_scale)
+    label_rig = scale_rig(scene.rig, settings.label_scale)
     with scene_folder(out, split, scene.name) as folder:
-        infos, gt, sources = _write_frames(folder, split, scene, rig,
-                                           elements, settings)
-        dump_map_json(
-            osp.join(out, 'gt', 'parts', split, f'{scene.name}.json'), gt,
-            meta=dict(source=f'nuScenes {scene.name}'), with_scores=False)
-        dump_json_atomic(
-            dict(scene=scene.name, frames=infos, location=scene.location,
+        infos, gt, sources, heights = _write_frames(
+            folder, split, scene, rig, label_rig, elements, settings)
+        write_scene_files(
+            out, split, scene.name, folder, infos, gt,
+            f'nuScenes {scene.name}',
+            dict(location=scene.location,
                  sample_tokens=[f.sample_token for f in scene.frames],
-                 height_sources=dict(zip(SOURCES, sources.tolist()))),
-            osp.join(folder, 'frames.json'))
+                 height_sources=dict(zip(SOURCES, sources.tolist())),
+                 ego_height=(float(np.median(heights)) if heights
+                             else None)))
+
+
+def _seen_box(settings: NuScenesSettings) -> tuple:
+    """A range (x_min, y_min, z_min, x_max, y_max, z_max, ego frame,
+    metres) that holds both the perception range and what the annotator
+    labels (the square within its distance of every camera)."""
+    reach = settings.annotator_distance + CAMERA_REACH
+    r = settings.pc_range
+    return (min(r[0], -reach), min(r[1], -reach), r[2], max(r[3], reach),
+            max(r[4], reach), r[5])
 
 
 class _Maps:
@@ -245,24 +295,31 @@ def convert_nuscenes(root: str, version: str, out: str,
                                settings.lidar_sweeps)
             region = scene_region(np.stack([f.ego2global
                                             for f in scene.frames]),
-                                  settings.pc_range)
+                                  _seen_box(settings))
             elements = scene_map_elements(maps.get(scene.location), region)
-            if not osp.exists(osp.join(out, 'meta.json')):
-                dump_json_atomic(meta, osp.join(out, 'meta.json'), indent=1)
+            write_meta(out, meta)
             write_scene(out, split, scene, elements, settings)
         assemble_split(out, split, names, meta)
         summary[split] = dict(_summary(out, split, names),
                               missing=missing[split])
+    heights = [h for counts in summary.values()
+               for h in counts.pop('ego_heights')]
+    if heights:
+        record_meta(out, ego_height=round(float(np.median(heights)), 4))
     return summary
 
 
 def _summary(out, split, names):
-    """Scenes, frames and height sources of a finished split."""
+    """Scenes, frames and height sources of a finished split, and the
+    scenes' ego heights (where one was measured)."""
     frames, sources = 0, dict.fromkeys(SOURCES, 0)
+    heights = []
     for name in names:
-        with open(osp.join(out, split, name, 'frames.json')) as f:
-            info = json.load(f)
+        info = read_scene_frames(out, split, name)
         frames += len(info['frames'])
         for key, count in info.get('height_sources', {}).items():
             sources[key] = sources.get(key, 0) + count
-    return dict(scenes=len(names), frames=frames, height_sources=sources)
+        if info.get('ego_height') is not None:
+            heights.append(info['ego_height'])
+    return dict(scenes=len(names), frames=frames, height_sources=sources,
+                ego_heights=heights)

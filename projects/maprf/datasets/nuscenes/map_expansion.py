@@ -24,7 +24,6 @@ Points are 2D in the map; z is 0 here (the ego poses have z = 0) and is
 replaced per frame by heights from the LiDAR (:mod:`.lidar_heights`).
 Polygons are made valid (MapTR skips invalid ones).
 """
-import json
 import os.path as osp
 from dataclasses import dataclass
 from typing import Dict, List, Sequence
@@ -33,9 +32,9 @@ import numpy as np
 import shapely
 from shapely.geometry.polygon import orient
 
-from ..av2.map_extractor import polygon_parts, union_rings
-from ..synthetic.road_network import line_parts
-from ..synthetic.world import WorldElement
+from ...structures import line_parts, polygon_parts, union_rings
+from ...utils import read_json
+from ..converters import WorldElement
 
 __all__ = ['LINE_LAYERS', 'CROSSING_LAYER', 'AREA_LAYERS', 'MapExpansion',
            'expansion_path', 'load_map_expansion', 'scene_region',
@@ -135,11 +134,7 @@ def load_map_expansion(root: str, location: str) -> MapExpansion:
         raise FileNotFoundError(
             f'map expansion file not found: {path} (download the nuScenes '
             "map expansion and unpack it into ROOT/maps/expansion/)")
-    try:
-        with open(path, encoding='utf-8') as f:
-            spec = json.load(f)
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise ValueError(f'{path}: not a JSON map expansion ({e})') from None
+    spec = read_json(path, 'map expansion')
     layers = ('node', 'line', 'polygon') + LINE_LAYERS + (
         CROSSING_LAYER, ) + AREA_LAYERS
     if not isinstance(spec, dict) or any(k not in spec for k in layers):

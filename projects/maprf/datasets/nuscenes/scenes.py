@@ -18,7 +18,7 @@ from typing import List
 
 import numpy as np
 
-from ..synthetic.rigs import CameraRig
+from ..converters import CameraRig
 from .tables import NuScenesTables, pose_matrix
 
 __all__ = ['CAMERAS', 'LIDAR', 'NuScenesFrame', 'NuScenesScene',

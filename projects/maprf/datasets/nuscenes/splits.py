@@ -4,8 +4,8 @@ The original split is the devkit's (``nuscenes.utils.splits``):
 ``v1.0-trainval`` gives ``train`` (700 scenes) and ``val`` (150),
 ``v1.0-mini`` gives the devkit's ``mini_train`` and ``mini_val`` (8 and 2
 scenes), written as ``train`` and ``val`` so that configs work on either,
-and ``v1.0-test`` gives ``test``. A split file replaces it, in the
-Argoverse 2 converter's format (scene names instead of log ids):
+and ``v1.0-test`` gives ``test``. A split file replaces it
+(:func:`..converters.split_file.load_split_file`, scene names as items):
 ``{"scene-0061": "val", ...}`` or ``{"train": ["scene-0001", ...],
 ...}``, e.g. the geographically disjoint split of Lilja et al. (CVPR
 2024; its scene lists are public but not shipped here, see
@@ -14,7 +14,7 @@ out and counted (the mini release has 10 of the 1000).
 """
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from ..av2.splits import load_split_file
+from ..converters import load_split_file
 
 __all__ = ['VERSIONS', 'original_split', 'find_scenes']
 

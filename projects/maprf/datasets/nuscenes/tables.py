@@ -7,15 +7,15 @@ Reading only these seven (rather than opening the devkit's ``NuScenes``,
 which loads all thirteen, annotations included) keeps the conversion
 lighter and lets every error name its file: a missing table
 (``FileNotFoundError``), a table that is not JSON, not a list of records
-or lacks a field (``ValueError``). Only the fields listed in
-:data:`REQUIRED` are needed (``prev`` of a sweep is optional).
+or lacks a field, or a scene name or log location that cannot be a file
+name (they become folder and file names; ``ValueError``). Only the fields
+listed in :data:`REQUIRED` are needed (``prev`` of a sweep is optional).
 
 Frames: ``ego_pose`` is ego (x forward, y left, z up, the rear axle's
 centre on the ground) to global (the location's map frame, metres);
 ``calibrated_sensor`` is sensor to ego; cameras have OpenCV axes (x right,
 y down, z forward); rotations are (w, x, y, z) quaternions.
 """
-import json
 import os.path as osp
 from dataclasses import dataclass
 from typing import Dict, List
@@ -24,6 +24,7 @@ import numpy as np
 import torch
 
 from ...geometry import make_transform, rotation_from_quaternion
+from ...utils import check_path_name, read_json
 
 __all__ = ['REQUIRED', 'NuScenesTables', 'read_table', 'read_tables',
            'pose_matrix']
@@ -53,13 +54,7 @@ def read_table(path: str, fields) -> List[dict]:
     Returns:
         list[dict]: the records.
     """
-    try:
-        with open(path, encoding='utf-8') as f:
-            records = json.load(f)
-    except FileNotFoundError:
-        raise FileNotFoundError(f'nuScenes table not found: {path}') from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise ValueError(f'{path}: not a JSON table ({e})') from None
+    records = read_json(path, 'nuScenes table')
     if not isinstance(records, list):
         raise ValueError(f'{path}: a nuScenes table is a JSON list of '
                          'records')
@@ -138,6 +133,11 @@ def read_tables(root: str, version: str) -> NuScenesTables:
             f'dataset root and {version} the version?)')
     tables = {name: read_table(osp.join(table_root, f'{name}.json'), fields)
               for name, fields in REQUIRED.items()}
+    for name, field in (('scene', 'name'), ('log', 'location')):
+        for record in tables[name]:  # they become file names
+            check_path_name(record[field],
+                            f'{osp.join(table_root, name)}.json: the '
+                            f'{field} of {name} {record["token"]}')
     sensors = {r['token']: r['channel'] for r in tables['sensor']}
     channels = {}
     for record in tables['calibrated_sensor']:

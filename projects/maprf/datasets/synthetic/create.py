@@ -1,55 +1,34 @@
 """Creates a synthetic dataset: both splits, resumably (see
 :mod:`.generator` for the files)."""
-import json
-import os.path as osp
 from dataclasses import asdict
 from typing import Dict
 
 import numpy as np
 
+from ..converters import check_settings, load_rig
 from .generator import SPLIT_IDS, generate_split
-from .rigs import load_rig
 from .scene import WorldSettings, build_scene
 
-__all__ = ['create_synthetic', 'synthetic_meta', 'check_settings']
+__all__ = ['GENERATOR', 'create_synthetic', 'synthetic_meta']
 
-GENERATOR = 'maprf-synthetic-1'
-
-
-def check_settings(root: str, meta: dict) -> None:
-    """Raises if ``root`` was made with other settings than ``meta``."""
-    path = osp.join(root, 'meta.json')
-    if not osp.exists(path):
-        return
-    try:
-        with open(path, encoding='utf-8') as f:
-            existing = json.load(f)
-    except json.JSONDecodeError as e:
-        raise ValueError(f'{path}: not valid JSON ({e}); a truncated file? '
-                         'Delete the data root to start over') from None
-    meta = json.loads(json.dumps(meta))  # tuples as JSON stores them
-    keys = [k for k in ('generator', 'version', 'settings', 'seed', 'scenes',
-                        'logs')
-            if k in meta]
-    if any(existing.get(k) != meta.get(k) for k in keys):
-        raise ValueError(
-            f'{path}: the data root was made with other world settings '
-            f'({ {k: existing.get(k) for k in keys} }) than asked '
-            f'({ {k: meta.get(k) for k in keys} }); delete the folder or '
-            'point data_root elsewhere')
+GENERATOR = 'maprf-synthetic-2'
 
 
 def synthetic_meta(settings: WorldSettings, scenes: Dict[str, int],
                    seed: int) -> dict:
-    """What a synthetic data root records about how it was made."""
+    """What a synthetic data root records about how it was made (and
+    ``ego_height``: the ego origin is on the ground, 0 m above it)."""
     return dict(generator=GENERATOR, source='MapRF synthetic world',
-                settings=asdict(settings), seed=seed, scenes=dict(scenes))
+                settings=asdict(settings), seed=seed, scenes=dict(scenes),
+                ego_height=0.0)
 
 
 def create_synthetic(root: str, settings: WorldSettings,
                      scenes: Dict[str, int], seed: int = 0,
-                     progress: bool = True) -> None:
-    """Generates (or finishes) a synthetic dataset.
+                     progress: bool = True, rank: int = 0,
+                     world_size: int = 1) -> None:
+    """Generates (or finishes) a synthetic dataset, shared by the
+    processes of a run without a barrier (see :func:`.generate_split`).
 
     Args:
         root (str): the data root.
@@ -58,6 +37,8 @@ def create_synthetic(root: str, settings: WorldSettings,
             'val': 8}``; splits draw from disjoint seeds.
         seed (int): the dataset's seed.
         progress (bool): show progress bars.
+        rank (int): this process's rank.
+        world_size (int): the processes sharing the work.
     """
     meta = synthetic_meta(settings, scenes, seed)
     check_settings(root, meta)
@@ -73,4 +54,5 @@ def create_synthetic(root: str, settings: WorldSettings,
                 np.random.default_rng(scene_seed).integers(2**31)), rig
 
         generate_split(root, split, names, make_scene, settings,
-                       dict(meta, rig=rig.to_dict()), progress)
+                       dict(meta, rig=rig.to_dict()), progress, rank,
+                       world_size)

@@ -1,6 +1,7 @@
 """Paints a :class:`MapDescription` and a height function into the rasters
 the renderer ray-casts: surface height (curbs included) and albedo
 (asphalt, paint, zebras, curbs, sidewalk, verge), with texture noise.
+Zebra bars are clipped to their crossing's polygon (any quadrilateral).
 
 Drawing goes through OpenCV's anti-aliased polygon and polyline fills
 (sub-pixel precise, on uint8 canvases), so painting is vectorized: no
@@ -91,21 +92,38 @@ def _paint_markings(albedo, description, origin, resolution):
         thickness = max(int(round(width / resolution)), 1)
         cv2.polylines(albedo, lines, False, _colour(PAINT[colour]),
                       thickness, cv2.LINE_AA, _SHIFT)
-    bars = []
+
+
+def _paint_zebras(albedo, description, origin, resolution):
+    """Zebra bars (0.5 m wide, every metre across the road, running along
+    each crossing's stripe direction) clipped to the crossing's polygon and
+    to the road; painted in a window around each crossing."""
+    white = np.array(_colour(PAINT['white']), np.float32)
     for corners, along in description.crossings:
+        corners = np.asarray(corners, np.float64)[:, :2]
         across = np.array([-along[1], along[0]])
-        centre = corners.mean(axis=0)
-        depth = np.ptp(corners @ along)
-        width = np.ptp(corners @ across)
-        for u in np.arange(-width / 2 + 0.25, width / 2 - 0.25, 1.0):
-            a = centre + across * u
-            b = centre + across * (u + 0.5)
-            bar = np.array([a - along * depth / 2, a + along * depth / 2,
-                            b + along * depth / 2, b - along * depth / 2])
-            bars.append(_pixels(bar, origin, resolution))
-    if bars:
-        cv2.fillPoly(albedo, bars, _colour(PAINT['white']), cv2.LINE_AA,
-                     _SHIFT)
+        u, v = corners @ along, corners @ across
+        a = np.arange(v.min() + 0.25, v.max() - 0.25, 1.0)[:, None] * across
+        lo, hi = along * u.min(), along * u.max()
+        bars = np.stack([a + lo, a + hi, a + hi + across * 0.5,
+                         a + lo + across * 0.5], 1)  # (B, 4, 2)
+        first = np.maximum(np.floor((corners.min(0) - origin) / resolution),
+                           0).astype(int)
+        last = np.minimum(np.ceil((corners.max(0) - origin) / resolution),
+                          np.array(albedo.shape[1::-1]) - 1).astype(int)
+        if (last < first).any():
+            continue
+        size = (last[1] - first[1] + 1, last[0] - first[0] + 1)
+        corner = origin + first * resolution
+        masks = np.zeros((3, *size), np.uint8)  # bars, crossing, road
+        cv2.fillPoly(masks[0], list(_pixels(bars, corner, resolution)), 255,
+                     cv2.LINE_AA, _SHIFT)
+        cv2.fillPoly(masks[1], [_pixels(corners, corner, resolution)], 255,
+                     cv2.LINE_AA, _SHIFT)
+        _fill(masks[2], description.road, 1.0, corner, resolution)
+        alpha = np.prod(masks / np.float32(255), axis=0)[..., None]
+        window = albedo[first[1]:last[1] + 1, first[0]:last[0] + 1]
+        window[:] = np.round(window * (1 - alpha) + white * alpha)
 
 
 def _smooth_grid(height_fn, origin, resolution, height, width, coarse=5):
@@ -155,14 +173,15 @@ def paint_world(rng: np.random.Generator, description: MapDescription,
     asphalt = rng.uniform(0.17, 0.3)
     _fill(albedo, description.road, (asphalt, asphalt, asphalt * 1.03),
           origin, resolution)
-    if description.curb_height > 0:
-        for polygon in _polygons(description.road):
-            cv2.polylines(
-                albedo,
-                [_pixels(np.asarray(polygon.exterior.coords), origin,
-                         resolution)], True, _colour((0.72, 0.71, 0.69)),
-                max(int(round(0.2 / resolution)), 1), cv2.LINE_AA, _SHIFT)
+    if description.curb_height > 0:  # outer curbs and islands' curbs
+        rings = [ring for polygon in _polygons(description.road)
+                 for ring in (polygon.exterior, *polygon.interiors)]
+        cv2.polylines(
+            albedo, [_pixels(np.asarray(r.coords), origin, resolution)
+                     for r in rings], True, _colour((0.72, 0.71, 0.69)),
+            max(int(round(0.2 / resolution)), 1), cv2.LINE_AA, _SHIFT)
     _paint_markings(albedo, description, origin, resolution)
+    _paint_zebras(albedo, description, origin, resolution)
     texture = 1.0 + _noise(rng, (height, width), (2, 12, 60),
                            (0.06, 0.06, 0.05))
     albedo = np.clip(albedo / np.float32(255) * texture[..., None], 0, 1)

@@ -12,7 +12,7 @@ import torch.nn.functional as F
 
 from ...geometry import (HeightField, intersect_rays_boxes,
                          intersect_rays_height_field, pixel_rays)
-from .rigs import CameraRig
+from ..converters import CameraRig
 from .world import SceneWorld
 
 __all__ = ['Renderer']

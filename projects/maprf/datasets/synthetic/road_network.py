@@ -1,13 +1,21 @@
 """Procedural road layouts of the synthetic world.
 
 A scene has a main road through the origin (straight or curved, 2 to 4
-lanes of about 3.5 m, one- or two-way) and, often, a side road meeting it
-at a junction (a 'T' or a cross) with rounded corners. Dividers are the
-lane boundaries (solid or double yellow between directions, dashed white
-between lanes of one direction), cut at junctions and crossings; boundaries
-are the outline of the drivable area, at raised curbs or at plain road
-edges; pedestrian crossings (zebras) sit at the junction's arms and
-sometimes mid-block. All in the world frame's XY plane, metres.
+lanes of about 3.5 m, one- or two-way, sometimes with a raised median) and,
+often, a side road meeting it at a junction (a 'T' or a cross) with rounded
+corners, sometimes with a splitter island at its mouth; driveways leave the
+main road here and there. Dividers are the lane boundaries (solid or double
+yellow between directions, a yellow line on each side of a median, dashed
+white between lanes of one direction), cut at junctions and crossings;
+boundaries are the rings of the drivable area's outline (as in Argoverse
+2: one ring around the whole road network, run along the scene's edge
+where the roads leave it, far from any drive, and one around each
+island), at raised curbs or at plain road edges;
+pedestrian crossings (zebras) are quadrilaterals spanning the road at the
+junction's arms (skewed along the other road where the arms meet at an
+angle) and sometimes mid-block. Each road has a cross profile (crown and
+cross slope, :mod:`.road_surface`). All in the world frame's XY plane,
+metres.
 """
 from dataclasses import dataclass, field
 from typing import List
@@ -16,10 +24,14 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon, box
 
-from ...structures import densify_polyline, offset_polyline
+from ...structures import (densify_polyline, line_parts, offset_polyline,
+                           union_rings)
+from .road_features import (crossing_corners, driveways, frame_at,
+                            median_islands)
+from .road_surface import RoadProfile
 from .world import MapDescription, Marking
 
-__all__ = ['Lane', 'RoadLayout', 'random_layout', 'line_parts']
+__all__ = ['Lane', 'RoadLayout', 'random_layout']
 
 #: Half-size of the square the layout covers, metres.
 EXTENT = 130.0
@@ -59,6 +71,8 @@ class RoadLayout:
             main road, or None.
         side_lanes (list[Lane]): the side road's lanes (empty without a
             junction).
+        profiles (list[RoadProfile]): the roads' cross profiles (crown,
+            cross slope) for the road surface.
     """
 
     description: MapDescription
@@ -66,6 +80,7 @@ class RoadLayout:
     lanes: List[Lane]
     junction: object = None
     side_lanes: List[Lane] = field(default_factory=list)
+    profiles: List[RoadProfile] = field(default_factory=list)
 
 
 def _centreline(rng, anchor, heading, length, straight, at=0.0):
@@ -93,60 +108,63 @@ def _densify(line, spacing=VERTEX_SPACING):
     return densify_polyline(np.asarray(line.simplify(0.02).coords), spacing)
 
 
-def line_parts(geometry) -> list:
-    """The non-empty LineStrings of a shapely geometry (any nesting)."""
-    parts = []
-    for g in shapely.get_parts(geometry):
-        if g.geom_type == 'LineString' and g.length > 0:
-            parts.append(g)
-        elif g.geom_type != 'LineString':  # collections and multi-parts
-            parts += line_parts(g) if hasattr(g, 'geoms') else []
-    return parts
-
-
-def _frame_at(line, s):
-    """Point, unit tangent and left normal of a LineString at station s."""
-    a = np.array(line.interpolate(max(s - 0.5, 0)).coords[0])
-    b = np.array(line.interpolate(min(s + 0.5, line.length)).coords[0])
-    t = (b - a) / np.linalg.norm(b - a)
-    return np.array(line.interpolate(s).coords[0]), t, np.array([-t[1], t[0]])
-
-
-def _crossing(line, s, road_width, depth):
-    """A zebra crossing across a road at station s: its corners (4, 2) and
-    the stripe direction (the bars run along the road)."""
-    p, t, n = _frame_at(line, s)
-    half = road_width / 2
-    corners = np.array([
-        p - t * depth / 2 - n * half, p + t * depth / 2 - n * half,
-        p + t * depth / 2 + n * half, p - t * depth / 2 + n * half
-    ])
-    return corners, t
+def _rotate(v, angle):
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
 @dataclass
 class _Road:
+    """A road: centre line, lanes and median (offsets in its drawing
+    direction, positive to the left, metres)."""
+
     line: LineString
     lanes: int
     lane_width: float
     two_way: bool
+    median: float = 0.0  # between the two yellow lines
+    island: float = 0.0  # raised island centred in the median
 
     @property
     def width(self):
-        return self.lanes * self.lane_width
+        return self.lanes * self.lane_width + self.median
+
+    @property
+    def right(self):
+        """Lanes driving along the drawing direction (on the right)."""
+        return self.lanes // 2 if self.two_way else self.lanes
+
+    def lane_edge(self, k):
+        """Offset of lane k's right edge."""
+        return (-self.width / 2 + k * self.lane_width +
+                (self.median if k >= self.right else 0.0))
+
+    @property
+    def median_offset(self):
+        """Offset of the median's middle."""
+        return self.lane_edge(self.right) - self.median / 2
+
+
+def _divider_lines(road):
+    """(offset, colour, pattern) of each divider line of a road."""
+    lines = []
+    for k in range(1, road.lanes):
+        if road.two_way and k == road.right and road.median > 0:
+            lines += [(road.lane_edge(k) - road.median, 'yellow', 'solid'),
+                      (road.lane_edge(k), 'yellow', 'solid')]
+        elif road.two_way and k == road.right:
+            lines.append((road.lane_edge(k), 'yellow',
+                          'double' if road.lanes > 2 else 'solid'))
+        else:
+            lines.append((road.lane_edge(k), 'white', 'dashed'))
+    return lines
 
 
 def _lane_markings(road, cut):
     """Divider markings and elements of a road, minus the ``cut`` area."""
     markings, elements = [], []
-    right = road.lanes // 2 if road.two_way else road.lanes
-    for k in range(1, road.lanes):
-        offset = -road.width / 2 + k * road.lane_width
-        if road.two_way and k == right:
-            colour, pattern = 'yellow', 'double' if road.lanes > 2 else 'solid'
-        else:
-            colour, pattern = 'white', 'dashed'
-        centre = np.asarray(road.line.coords)
+    centre = np.asarray(road.line.coords)
+    for offset, colour, pattern in _divider_lines(road):
         line = LineString(offset_polyline(centre, offset))
         for piece in line_parts(line.difference(cut)):
             if piece.length < 5.0:
@@ -159,14 +177,144 @@ def _lane_markings(road, cut):
 
 def _lanes(road, road_index):
     lanes = []
-    right = road.lanes // 2 if road.two_way else road.lanes
     for k in range(road.lanes):
-        offset = -road.width / 2 + (k + 0.5) * road.lane_width
+        offset = road.lane_edge(k) + road.lane_width / 2
         line = offset_polyline(np.asarray(road.line.coords), offset)
-        forward = k < right
+        forward = k < road.right
         lanes.append(
             Lane(line if forward else line[::-1], road_index, k, forward))
     return lanes
+
+
+def _median(rng, two_way, chance):
+    """(median, island) widths of a new road, metres: with ``chance`` (two-
+    way roads only) a raised island of 0.5 to 2 m with 0.15 to 0.4 m to the
+    yellow line on each side, else none."""
+    if not two_way or rng.random() >= chance:
+        return 0.0, 0.0
+    island = rng.uniform(0.5, 2.0)
+    return island + 2 * rng.uniform(0.15, 0.4), island
+
+
+def _islands(rng, road, keep, cut):
+    """The raised islands of a road's median (none without one)."""
+    if road.island <= 0:
+        return []
+    middle = LineString(
+        offset_polyline(np.asarray(road.line.coords), road.median_offset))
+    return median_islands(rng, middle, road.island, keep, cut)
+
+
+def _cross_profile(rng, half_width):
+    """A random cross profile: (crown, cross slope). A crown of 0.5 to 2.5 %
+    of the half width (3 roads in 4), a cross slope of 1 to 3 % either way
+    (the other roads, and 2 in 5 of the crowned)."""
+    crown = (rng.uniform(0.005, 0.025) * half_width
+             if rng.random() < 0.75 else 0.0)
+    slope = 0.0
+    if crown == 0 or rng.random() < 0.4:
+        slope = rng.uniform(0.01, 0.03) * rng.choice([-1, 1])
+    return crown, slope
+
+
+def _side_profiles(rng, side, at, clear):
+    """The profile of a side road, as an arm on each side of its junction
+    station ``at`` (one arm for a T), each fading in ``clear`` metres from
+    the junction (the main road's profile runs through the junction)."""
+    coords = np.asarray(side.line.coords)
+    station = np.concatenate([[0], np.cumsum(np.linalg.norm(
+        np.diff(coords, axis=0), axis=1))])
+    junction = np.asarray(side.line.interpolate(at).coords[0])
+    crown, slope = _cross_profile(rng, side.width / 2)
+    profiles = []
+    for arm, sign in ((coords[station > at + 0.1], 1),
+                      (coords[station < at - 0.1][::-1], -1)):
+        if len(arm) > 1:  # the reversed arm's left is the road's right
+            profiles.append(RoadProfile(np.vstack([junction, arm]),
+                                        side.width / 2, crown, sign * slope,
+                                        clear))
+    return profiles
+
+
+@dataclass
+class _Junction:
+    """Where the side road meets the main road: the point (2,), the
+    stations there along the main and the side road's centre lines, the
+    side road's angle from the main road's tangent (radians) and the
+    corner radius, metres."""
+
+    road: _Road
+    point: np.ndarray
+    main_at: float
+    side_at: float
+    angle: float
+    radius: float
+
+    def clear(self, main):
+        """Metres along the side road from the junction to where it
+        leaves the main road and its rounded corners."""
+        return main.width / (2 * abs(np.sin(self.angle))) + self.radius
+
+
+def _roads(rng):
+    """The main road and, in about 2 scenes of 3, a side road (T or cross)
+    meeting it at 65 to 115 degrees; (main, junction or None)."""
+    heading = rng.uniform(-np.pi, np.pi)
+    length = 3 * EXTENT  # leaves the scene box at any heading
+    line = LineString(
+        _centreline(rng, np.zeros(2), heading, length,
+                    straight=rng.random() < 0.4, at=length / 2))
+    lanes, lane_width = int(rng.integers(2, 5)), rng.uniform(3.3, 3.7)
+    two_way = rng.random() < 0.75
+    main = _Road(line, lanes, lane_width, two_way,
+                 *_median(rng, two_way, 0.4))
+    if rng.random() >= 0.65:
+        return main, None
+    main_at = main.line.length / 2 + rng.uniform(-15, 45)
+    p, t, _ = frame_at(main.line, main_at)
+    angle = np.deg2rad(rng.uniform(65, 115)) * rng.choice([-1, 1])
+    d = _rotate(t, angle)
+    start = p if rng.random() < 0.5 else p - d * EXTENT * 1.5  # T or +
+    side_line = LineString(
+        _centreline(rng, start, np.arctan2(d[1], d[0]),
+                    EXTENT * 1.5 + np.linalg.norm(start - p),
+                    straight=True))
+    side = _Road(side_line, 2, rng.uniform(3.2, 3.6), True,
+                 *_median(rng, True, 0.4))
+    return main, _Junction(side, p, main_at,
+                           side_line.project(shapely.Point(p)), angle,
+                           rng.uniform(5, 9))
+
+
+def _crossings(rng, main, junction):
+    """Crossings at every arm of the junction, across edges along the
+    other road, and, in about 1 scene of 3, one mid-block within 10
+    degrees of square."""
+    crossings = []
+    if junction is not None:
+        side = junction.road
+        sin = abs(np.sin(junction.angle))
+        depth = rng.uniform(3.0, 6.0)
+        _, t, _ = frame_at(main.line, junction.main_at)
+        gap = (side.width / (2 * sin) + junction.radius + depth / (2 * sin)
+               + 1.0)
+        for s in (junction.main_at - gap, junction.main_at + gap):
+            crossings.append(crossing_corners(
+                rng, main.line, s, main.width / 2, depth,
+                edge=_rotate(t, junction.angle)))
+        gap = junction.clear(main) + depth / (2 * sin) + 1.0
+        for s in (junction.side_at + gap, junction.side_at - gap):
+            if 0 < s < side.line.length:
+                crossings.append(crossing_corners(
+                    rng, side.line, s, side.width / 2, depth, edge=t))
+    if rng.random() < 0.35:
+        s = main.line.length / 2 + rng.choice([-1, 1]) * rng.uniform(20, 60)
+        if junction is None or abs(s - junction.main_at) > 30:
+            _, _, n = frame_at(main.line, s)
+            crossings.append(crossing_corners(
+                rng, main.line, s, main.width / 2, rng.uniform(3.0, 6.0),
+                edge=_rotate(n, np.deg2rad(rng.uniform(-10, 10)))))
+    return crossings
 
 
 def random_layout(rng: np.random.Generator) -> RoadLayout:
@@ -178,65 +326,44 @@ def random_layout(rng: np.random.Generator) -> RoadLayout:
     Returns:
         RoadLayout
     """
-    heading = rng.uniform(-np.pi, np.pi)
-    length = 3 * EXTENT  # leaves the scene box at any heading
-    main = _Road(
-        LineString(
-            _centreline(rng, np.zeros(2), heading, length,
-                        straight=rng.random() < 0.4, at=length / 2)),
-        int(rng.integers(2, 5)), rng.uniform(3.3, 3.7),
-        rng.random() < 0.75)
-    roads = [main]
-    junction, side_at = None, None
-    if rng.random() < 0.65:
-        side_at = main.line.length / 2 + rng.uniform(-15, 45)
-        p, t, n = _frame_at(main.line, side_at)
-        angle = np.deg2rad(rng.uniform(65, 115)) * rng.choice([-1, 1])
-        d = np.array([
-            t[0] * np.cos(angle) - t[1] * np.sin(angle),
-            t[0] * np.sin(angle) + t[1] * np.cos(angle)
-        ])
-        start = p if rng.random() < 0.5 else p - d * EXTENT * 1.5  # T or +
-        side_line = LineString(
-            _centreline(rng, start, np.arctan2(d[1], d[0]),
-                        EXTENT * 1.5 + np.linalg.norm(start - p),
-                        straight=True))
-        roads.append(
-            _Road(side_line, 2, rng.uniform(3.2, 3.6), True))
-        junction = p
+    main, junction = _roads(rng)
+    roads = [main] + ([junction.road] if junction else [])
     polygons = [r.line.buffer(r.width / 2, cap_style='flat') for r in roads]
     road_area = shapely.union_all(polygons)
-    if junction is not None:  # round the inner corners (closing)
-        radius = rng.uniform(5, 9)
-        road_area = road_area.buffer(radius).buffer(-radius)
     scene = box(-EXTENT, -EXTENT, EXTENT, EXTENT)
-    road_area = road_area.intersection(scene)
-
-    crossings = []
     # Dividers stop at the other road (the junction) and at crossings.
     cuts = [[], []]
-    depth = rng.uniform(3.0, 5.0)
-    if junction is not None:
-        side = roads[1]
-        sin = abs(np.sin(angle))
-        gap = side.width / (2 * sin) + radius + depth / 2 + 1.0
-        for s in (side_at - gap, side_at + gap):
-            crossings.append(_crossing(main.line, s, main.width, depth))
-        side_s = (main.width / (2 * sin) + radius + depth / 2 + 1.0 +
-                  side.line.project(shapely.Point(junction)))
-        if side_s < side.line.length:
-            crossings.append(_crossing(side.line, side_s, side.width, depth))
+    junction_zone = shapely.Polygon()
+    if junction is not None:  # round the inner corners (closing)
+        radius = junction.radius
+        road_area = road_area.buffer(radius).buffer(-radius)
         cuts[0].append(polygons[1].buffer(radius + 2.0))
         cuts[1].append(polygons[0].buffer(radius + 2.0))
-    if rng.random() < 0.35:
-        s = main.line.length / 2 + rng.choice([-1, 1]) * rng.uniform(20, 60)
-        if side_at is None or abs(s - side_at) > 30:
-            crossings.append(_crossing(main.line, s, main.width, depth))
+        junction_zone = polygons[1].buffer(radius + 3.0)
+    crossings = _crossings(rng, main, junction)
     zebras = [Polygon(corners).buffer(1.5) for corners, _ in crossings]
-    inner = scene.buffer(-1.0)
-    outside = scene.difference(inner)
+    walks = shapely.union_all(
+        [Polygon(corners).buffer(0.3) for corners, _ in crossings])
+
+    entrances = driveways(rng, main.line, main.width / 2, shapely.union_all(
+        zebras + [junction_zone.buffer(6.0)]))
+    if entrances:  # rounded mouths
+        mouth = rng.uniform(1.5, 3.0)
+        road_area = shapely.union_all([road_area] + entrances).buffer(
+            mouth).buffer(-mouth)
+    islands = _islands(rng, main, scene.buffer(-3.0),
+                       shapely.union_all([junction_zone, walks]))
+    if junction is not None:  # a splitter island at the side road's mouth
+        reach = junction.clear(main) + rng.uniform(12, 30)
+        islands += _islands(
+            rng, junction.road, shapely.Point(junction.point).buffer(reach),
+            shapely.union_all([polygons[0].buffer(junction.radius + 3.0),
+                               walks]))
+    road_area = road_area.intersection(scene).difference(
+        shapely.union_all(islands))
 
     markings, elements = [], []
+    outside = scene.difference(scene.buffer(-1.0))
     for road, cut in zip(roads, cuts):
         road_markings, road_elements = _lane_markings(
             road, shapely.union_all(cut + zebras + [outside]))
@@ -245,19 +372,22 @@ def random_layout(rng: np.random.Generator) -> RoadLayout:
     for corners, _ in crossings:
         ring = np.concatenate([corners, corners[:1]])
         elements.append((1, _densify(LineString(ring))))
-    outline = shapely.union_all(
-        [shapely.boundary(p) for p in shapely.get_parts(road_area)])
-    outline = shapely.line_merge(outline.intersection(inner))
-    for piece in line_parts(outline):
-        if piece.length >= 2.0:
-            elements.append((2, _densify(piece)))
+    for ring in union_rings([road_area]):  # as Argoverse 2's boundaries
+        elements.append((2, _densify(LineString(ring))))
 
     curbs = rng.random() < 0.7
     sidewalk = None
     if curbs:
         sidewalk = road_area.buffer(rng.uniform(2.0, 4.0)).difference(
             road_area).intersection(scene)
+    profiles = [RoadProfile(np.asarray(main.line.coords), main.width / 2,
+                            *_cross_profile(rng, main.width / 2))]
+    if junction is not None:
+        profiles += _side_profiles(rng, junction.road, junction.side_at,
+                                   junction.clear(main))
     description = MapDescription(road_area, sidewalk, markings, crossings,
                                  curb_height=0.15 if curbs else 0.0)
-    return RoadLayout(description, elements, _lanes(main, 0), junction,
-                      _lanes(roads[1], 1) if len(roads) > 1 else [])
+    return RoadLayout(description, elements, _lanes(main, 0),
+                      None if junction is None else junction.point,
+                      _lanes(junction.road, 1) if junction else [],
+                      profiles)

@@ -1,15 +1,17 @@
-"""One synthetic scene: roads, terrain, the ego's drive, parked and
-stopped vehicles, and the scene's look (exposure, white balance, sky,
-sun)."""
+"""One synthetic scene: roads, terrain and the road surface on it, the
+ego's drive, parked and stopped vehicles, and the scene's look (exposure,
+white balance, sky, sun)."""
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..converters import WorldElement
 from .raster import paint_world
 from .road_network import EXTENT, random_layout
+from .road_surface import RoadSurface
 from .terrain import random_terrain
 from .trajectory import poses_along, random_path
-from .world import SceneWorld, WorldElement
+from .world import SceneWorld
 
 __all__ = ['WorldSettings', 'build_scene']
 
@@ -30,11 +32,15 @@ class WorldSettings:
             enough for 10 s at the highest speed).
         fps (float): frame rate, Hz.
         max_vehicles (int): at most this many vehicles per scene.
-        label_width (int): width of the 2D label lines, pixels.
+        label_width (int): width of the 2D label lines, label pixels.
         resolution (float): world raster cell size, metres.
         pc_range (tuple): x_min, y_min, z_min, x_max, y_max, z_max of the
             perception range, ego frame, metres.
         neighbour_offsets (tuple): auxiliary frame offsets, seconds.
+        label_scale (float): 2D label size relative to the images (3: 336
+            x 189 labels of 112 x 63 images), > 0.
+        annotator_distance (float): the 2D labels show every visible map
+            element within this distance of the camera, metres.
     """
 
     terrain: str = 'hilly'
@@ -47,11 +53,17 @@ class WorldSettings:
     resolution: float = 0.1
     pc_range: tuple = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
     neighbour_offsets: tuple = (-2.0, 2.0)
+    label_scale: float = 3.0
+    annotator_distance: float = 60.0
 
     def __post_init__(self):
         if not 20 <= self.frames <= 100:
             raise ValueError(f'a scene has 20 to 100 frames, got '
                              f'{self.frames}')
+        if not self.label_scale > 0 or not self.annotator_distance > 0:
+            raise ValueError(f'label_scale and annotator_distance must be '
+                             f'> 0, got {self.label_scale} and '
+                             f'{self.annotator_distance}')
         self.pc_range = tuple(float(v) for v in self.pc_range)
         self.neighbour_offsets = tuple(
             float(v) for v in self.neighbour_offsets)
@@ -104,30 +116,30 @@ def build_scene(rng: np.random.Generator, settings: WorldSettings):
         ``timestamps`` (T,) seconds.
     """
     layout = random_layout(rng)
-    terrain = random_terrain(rng, settings.terrain)
+    surface = RoadSurface(random_terrain(rng, settings.terrain),
+                          layout.profiles)
     path, used = random_path(rng, layout)
     timestamps = np.arange(settings.frames) / settings.fps
     speed = np.clip(rng.uniform(6, 13) + rng.uniform(-1, 1) * timestamps, 3,
                     16)
-    poses = poses_along(path, timestamps, speed, terrain)
+    poses = poses_along(path, timestamps, speed, surface)
     lo = np.maximum(poses[:, :2, 3].min(0) - VIEW_MARGIN, -EXTENT)
     hi = np.minimum(poses[:, :2, 3].max(0) + VIEW_MARGIN, EXTENT)
     bounds = (lo[0], lo[1], hi[0], hi[1])
-    raster = paint_world(rng, layout.description, terrain, bounds,
+    raster = paint_world(rng, layout.description, surface, bounds,
                          settings.resolution)
     elements = []
     for label, xy in layout.elements:
         inside = ((xy[:, 0] > lo[0]) & (xy[:, 0] < hi[0]) &
                   (xy[:, 1] > lo[1]) & (xy[:, 1] < hi[1]))
         if inside.any():
-            z = terrain(xy[:, 0], xy[:, 1])
             elements.append(
                 WorldElement(len(elements) + 1, label,
-                             np.column_stack([xy, z])))
+                             np.column_stack([xy, surface(*xy.T)])))
     vehicles = _vehicles(rng, layout, used, path, bounds,
                          settings.max_vehicles)
     if len(vehicles):
-        vehicles[:, 2] = terrain(vehicles[:, 0],
+        vehicles[:, 2] = surface(vehicles[:, 0],
                                  vehicles[:, 1]) + vehicles[:, 5] / 2 + 0.05
     colours = rng.uniform(0.05, 0.9, size=(len(vehicles), 3))
     world = SceneWorld(raster, elements, vehicles, colours,

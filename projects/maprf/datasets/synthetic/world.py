@@ -1,13 +1,16 @@
 """Containers of a rendered world: what the map looks like (a
-:class:`MapDescription`), its map elements, and the rasters the renderer
-ray-casts (:class:`WorldRaster`)."""
+:class:`MapDescription`), the rasters the renderer ray-casts
+(:class:`WorldRaster`), and a scene with its map elements
+(:class:`SceneWorld`; the elements are the converters' kit's
+:class:`WorldElement`)."""
 from dataclasses import dataclass, field
 from typing import List
 
 import numpy as np
 
-__all__ = ['Marking', 'MapDescription', 'WorldElement', 'WorldRaster',
-           'SceneWorld']
+from ..converters import WorldElement
+
+__all__ = ['Marking', 'MapDescription', 'WorldRaster', 'SceneWorld']
 
 
 @dataclass
@@ -36,8 +39,9 @@ class MapDescription:
         road: shapely (Multi)Polygon, the drivable area (asphalt).
         sidewalk: shapely (Multi)Polygon raised by the curb height, or None.
         markings (list[Marking]): lane markings.
-        crossings (list[tuple]): zebra crossings as (polygon (4, 2) corners,
-            stripe direction (2,) unit vector: the bars run along it).
+        crossings (list[tuple]): zebra crossings as (corners (4, 2) of a
+            quadrilateral, stripe direction (2,) unit vector: the bars run
+            along it, clipped to the quadrilateral and the road).
         curb_height (float): sidewalk height above the road, metres.
     """
 
@@ -46,22 +50,6 @@ class MapDescription:
     markings: List[Marking] = field(default_factory=list)
     crossings: list = field(default_factory=list)
     curb_height: float = 0.15
-
-
-@dataclass
-class WorldElement:
-    """A map element of the world, before clipping to any frame's range.
-
-    Attributes:
-        instance_id (int): unique within the scene, >= 1.
-        label (int): class id (0 divider, 1 ped_crossing, 2 boundary).
-        points (ndarray): (V, 3) world frame, metres, on the road surface;
-            closed rings repeat their first point last.
-    """
-
-    instance_id: int
-    label: int
-    points: np.ndarray
 
 
 @dataclass

@@ -1,4 +1,4 @@
 """Transforms from the sample contract to model inputs."""
-from .pack_map_inputs import PackMapInputs
+from .pack_map_inputs import PackMapInputs, resize_semantic
 
-__all__ = ['PackMapInputs']
+__all__ = ['PackMapInputs', 'resize_semantic']

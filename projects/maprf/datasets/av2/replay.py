@@ -13,28 +13,37 @@ merged), ped crossings the outlines of the (overlap-merged) crossing
 polygons, boundaries the outline of the drivable area. Heights come from
 the ground-height surface the images are rendered on, so the 2D labels are
 exact projections of the GT. The converter of real AV2 data (after
-MapTRv2) is :mod:`projects.maprf.datasets.av2`; its readers are shared.
+MapTRv2) is :mod:`.converter`; its readers are shared. The data root
+records ``ego_height``, the ego origin's height above the ground (the
+median over the logs of :func:`.log_reader.ego_height`, about 0.33 m).
+This module and :mod:`.replay_log` (the replay written as an Argoverse 2
+sensor log) are the places where ``av2`` uses the synthetic world (its
+renderer, raster and generator); the synthetic world never imports
+``av2``.
 """
 import os.path as osp
+from dataclasses import dataclass
 from pathlib import Path
 from typing import List
 
 import numpy as np
 import shapely
-from scipy import ndimage
 from shapely.geometry import Polygon
 
-from ..av2.log_reader import import_av2, read_ring_rig, resample_timestamps
-from ..av2.map_extractor import overlap_groups
-from .create import GENERATOR, check_settings
-from .generator import generate_split
-from .raster import paint_world
-from .rigs import load_rig, scale_rig
-from .road_network import line_parts
-from .scene import VIEW_MARGIN, WorldSettings
-from .world import MapDescription, Marking, SceneWorld, WorldElement
+from ...structures import line_parts
+from ...utils import check_path_name
+from ..converters import (CameraRig, WorldElement, check_settings, load_rig,
+                          record_meta, scale_rig)
+from ..synthetic.create import GENERATOR
+from ..synthetic.generator import generate_split
+from ..synthetic.raster import paint_world
+from ..synthetic.scene import VIEW_MARGIN, WorldSettings
+from ..synthetic.world import MapDescription, Marking, SceneWorld
+from .log_reader import (ego_height, import_av2, read_ground_height,
+                         read_poses, read_ring_rig, resample_timestamps)
+from .map_extractor import overlap_groups
 
-__all__ = ['load_av2_log', 'create_replay']
+__all__ = ['ReplayLog', 'load_av2_log', 'create_replay']
 
 _MARKS = {
     'SOLID_WHITE': ('white', 'solid'),
@@ -54,28 +63,28 @@ _MARKS = {
 _SAMPLE_RATE = 10.0  # Hz
 
 
-def _height_function(layer):
-    """Bilinear ground height z(x, y), city frame, NaN cells filled with
-    the nearest known height."""
-    array = np.asarray(layer.array, np.float64)
-    missing = np.isnan(array)
-    if missing.all():
-        raise ValueError('the ground-height raster has no valid cell')
-    if missing.any():
-        index = ndimage.distance_transform_edt(
-            missing, return_distances=False, return_indices=True)
-        array = array[tuple(index)]
-    sim2 = layer.array_Sim2_city
+@dataclass
+class ReplayLog:
+    """One Argoverse 2 log, ready to render.
 
-    def height(x, y):
-        xy = np.stack([np.asarray(x, np.float64),
-                       np.asarray(y, np.float64)], -1)
-        img = sim2.transform_from(xy.reshape(-1, 2)).reshape(xy.shape)
-        return ndimage.map_coordinates(
-            array, [img[..., 1].ravel(), img[..., 0].ravel()], order=1,
-            mode='nearest').reshape(xy.shape[:-1])
+    Attributes:
+        world (SceneWorld): the painted map on the ground surface, city
+            frame.
+        ego2global (ndarray): (T, 4, 4) ego to city poses at 10 Hz,
+            metres.
+        timestamps_ns (ndarray): (T,) int64 the poses' times, nanoseconds.
+        rig (CameraRig): the cameras at the image scale.
+    """
 
-    return height
+    world: SceneWorld
+    ego2global: np.ndarray
+    timestamps_ns: np.ndarray
+    rig: CameraRig
+
+    @property
+    def timestamps(self) -> np.ndarray:
+        """(T,) seconds from the log's first frame."""
+        return (self.timestamps_ns - self.timestamps_ns[0]) / 1e9
 
 
 def _map_description(avm):
@@ -128,7 +137,8 @@ def _rig_of_log(log: Path, fallback: str, image_scale: float):
     return scale_rig(read_ring_rig(str(log))[0], image_scale)
 
 
-def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
+def load_av2_log(log_dir: str, settings: WorldSettings,
+                 seed: int = 0) -> ReplayLog:
     """A replay scene of one Argoverse 2 log.
 
     Args:
@@ -139,9 +149,7 @@ def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
         seed (int): texture seed.
 
     Returns:
-        tuple: ``world`` (SceneWorld, city frame), ``ego2global`` (T, 4, 4)
-        at 10 Hz, ``timestamps`` (T,) seconds from the log's start, and the
-        ``rig``.
+        ReplayLog: the world (city frame), the poses at 10 Hz and the rig.
     """
     ArgoverseStaticMap, av2_io = import_av2()
     log = Path(log_dir)
@@ -150,17 +158,14 @@ def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
             raise FileNotFoundError(f'{log}: not an Argoverse 2 log ('
                                     f'missing {need})')
     try:
-        avm = ArgoverseStaticMap.from_map_dir(log / 'map', build_raster=True)
+        avm = ArgoverseStaticMap.from_map_dir(log / 'map')
         poses = av2_io.read_city_SE3_ego(log)
     except Exception as e:  # the devkit raises many kinds on bad files
         raise ValueError(f'{log}: cannot read the log with the av2 devkit '
                          f'({type(e).__name__}: {e})') from None
     picked = resample_timestamps(np.array(sorted(poses)), _SAMPLE_RATE)
     ego2global = np.array([poses[t].transform_matrix for t in picked])
-    try:
-        height_fn = _height_function(avm.raster_ground_height_layer)
-    except ValueError as e:
-        raise ValueError(f'{log}/map: {e}') from None
+    height_fn = read_ground_height(str(log))
     description, polylines = _map_description(avm)
     lo = ego2global[:, :2, 3].min(0) - VIEW_MARGIN
     hi = ego2global[:, :2, 3].max(0) + VIEW_MARGIN
@@ -179,7 +184,7 @@ def load_av2_log(log_dir: str, settings: WorldSettings, seed: int = 0):
     world = SceneWorld(raster, elements, np.zeros((0, 7)), np.zeros((0, 3)),
                        appearance)
     rig = _rig_of_log(log, settings.rig, settings.image_scale)
-    return world, ego2global, (picked - picked[0]) / 1e9, rig
+    return ReplayLog(world, ego2global, picked, rig)
 
 
 def create_replay(root: str, logs: List[str], val_logs: int,
@@ -191,25 +196,34 @@ def create_replay(root: str, logs: List[str], val_logs: int,
         logs (list[str]): log folders.
         val_logs (int): the last ``val_logs`` logs form the val split; the
             val split is empty if 0.
-        settings (WorldSettings): image scale, fallback rig, resolution.
+        settings (WorldSettings): image scale, fallback rig, resolution,
+            label scale, width and annotator distance.
     """
     if not 0 <= val_logs <= len(logs):
         raise ValueError(f'--val-logs {val_logs} with {len(logs)} logs')
-    names = [f'av2-{osp.basename(osp.normpath(log))}' for log in logs]
+    names = [check_path_name(f'av2-{osp.basename(osp.normpath(log))}',
+                             f'{log}: replay scene name (from the log id)')
+             for log in logs]
     meta = dict(generator=GENERATOR + '-av2-replay',
                 source='MapRF Argoverse 2 replay', logs=names,
                 settings=dict(image_scale=settings.image_scale,
                               rig=settings.rig,
-                              resolution=settings.resolution))
+                              resolution=settings.resolution,
+                              label_scale=settings.label_scale,
+                              label_width=settings.label_width,
+                              annotator_distance=settings.annotator_distance))
     check_settings(root, meta)
     splits = dict(train=list(range(len(logs) - val_logs)),
                   val=list(range(len(logs) - val_logs, len(logs))))
     for split, index in splits.items():
 
         def make_scene(i, index=index):
-            world, poses, stamps, rig = load_av2_log(logs[index[i]],
-                                                     settings, index[i])
-            return world, poses, stamps, index[i], rig
+            replay = load_av2_log(logs[index[i]], settings, index[i])
+            return (replay.world, replay.ego2global, replay.timestamps,
+                    index[i], replay.rig)
 
         generate_split(root, split, [names[i] for i in index], make_scene,
                        settings, meta)
+    heights = [ego_height(read_poses(log)[1], read_ground_height(log))
+               for log in logs]
+    record_meta(root, ego_height=round(float(np.median(heights)), 4))

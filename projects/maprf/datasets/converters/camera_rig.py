@@ -11,7 +11,6 @@ Built-in rigs (``rigs/*.json``, full-resolution real calibrations):
 A rig is scaled to the image size the network sees; K is scaled under the
 pixel-centre convention (:func:`projects.maprf.geometry.scale_intrinsics`).
 """
-import json
 import os.path as osp
 from dataclasses import dataclass
 from typing import List
@@ -20,6 +19,7 @@ import numpy as np
 import torch
 
 from ...geometry import scale_intrinsics
+from ...utils import read_json
 
 __all__ = ['CameraRig', 'load_rig', 'scale_rig', 'BUILTIN_RIGS']
 
@@ -76,15 +76,14 @@ def load_rig(rig: str, image_scale: float) -> CameraRig:
         raise FileNotFoundError(
             f'camera rig {rig!r}: no such built-in rig {BUILTIN_RIGS} or '
             'file')
+    spec = read_json(path, 'camera rig')
     try:
-        with open(path, encoding='utf-8') as f:
-            spec = json.load(f)
         cameras = spec['cameras']
         full = np.array([[c['width'], c['height']] for c in cameras], float)
         K = np.array([c['K'] for c in cameras], np.float64)
         cam2ego = np.array([c['cam2ego'] for c in cameras], np.float64)
         names = [c['name'] for c in cameras]
-    except (KeyError, TypeError, ValueError) as e:  # JSON errors included
+    except (KeyError, TypeError, ValueError) as e:
         raise ValueError(f'{path}: not a camera rig ({e})') from None
     return scale_rig(
         CameraRig(names, full.astype(np.int64), K, cam2ego,

@@ -15,6 +15,7 @@ from nuscenes_layout import KEYFRAME, LIDAR_POSE
 from pyquaternion import Quaternion
 from scipy.spatial import cKDTree
 
+from projects.maprf.datasets.info_schema import check_frame
 from projects.maprf.datasets.nuscenes import (NuScenesSettings,
                                               convert_nuscenes, load_sweep)
 from projects.maprf.structures import load_map_json
@@ -59,6 +60,7 @@ def test_info_and_gt_files(converted):
     assert set(summary) == {'train'}
     assert summary['train']['scenes'] == summary['train']['frames'] == 1
     assert summary['train']['missing'] == 7
+    check_frame(frame, 'infos/train.json')  # the one schema of entries
     assert frame['token'] == f'{SCENE}/000' and frame['scene'] == SCENE
     assert set(frame) == {'token', 'scene', 'frame_index', 'timestamp',
                           'ego2global', 'cams', 'neighbours'}
@@ -91,6 +93,11 @@ def test_info_and_gt_files(converted):
         meta = json.load(f)
     assert meta['version'] == 'v1.0-mini'
     assert meta['settings']['pc_range'] == list(PC_RANGE)
+    # the LiDAR's ground plane runs under the ego origin (rear axle, on
+    # the ground)
+    assert abs(meta['ego_height']) < 0.1
+    assert (cam['label_width'], cam['label_height']) == (1600, 900)
+    assert cam['label_K'] == cam['K']
 
 
 def test_cameras_are_motion_compensated(converted):
@@ -177,9 +184,13 @@ def test_boundaries_land_on_the_drivable_area_edge(converted,
     for cam in frame['cams']:
         semantic = cv2.imread(osp.join(out, cam['semantic']), -1)
         road, off_road = drivable_masks(ego, inside, cam)
-        # judged where the grid projects (near the cameras its 5 cm steps
-        # leave holes wider than the 7 x 7 dilation)
-        boundary = (semantic == 2) & (road | off_road)
+        # judged where the grid 2 m inside the range's border projects
+        # (near the cameras its 5 cm steps leave holes wider than the
+        # 7 x 7 dilation; the labels also show elements beyond the range,
+        # whose heights the grid does not know)
+        inner = (np.abs(ego[:, 0]) < 28) & (np.abs(ego[:, 1]) < 13)
+        seen = np.logical_or(*drivable_masks(ego[inner], inside[inner], cam))
+        boundary = (semantic == 2) & seen
         if boundary.sum() < 3000:
             continue
         edge = road & off_road
@@ -271,7 +282,8 @@ def test_split_file(nuscenes_root, tmp_path):
                          split_file, ['train_geo'], progress=False)
     with open(split_file, 'w') as f:
         f.write('{"val": ["scene-0061"')
-    with pytest.raises(ValueError, match='not a JSON split file') as info:
+    with pytest.raises(ValueError,
+                       match='split file.*not valid JSON') as info:
         convert_nuscenes(nuscenes_root['root'], 'v1.0-mini', out,
                          NuScenesSettings(), split_file)
     assert split_file in str(info.value)

@@ -1,7 +1,7 @@
 """Bad nuScenes input stops the conversion with an error that names the
 file, and leaves nothing behind: a missing camera (image or keyframe
 record), a missing or corrupt map expansion, a corrupt table, a missing
-LiDAR sweep."""
+LiDAR sweep, a scene name or a location that cannot be a file name."""
 import json
 import os
 import os.path as osp
@@ -67,7 +67,8 @@ def test_missing_and_corrupt_map_expansion(nuscenes_root, tmp_path):
     _nothing_written(out)
     with open(osp.join(root, EXPANSION), 'w') as f:
         f.write('{"node": [')
-    with pytest.raises(ValueError, match='not a JSON map expansion') as info:
+    with pytest.raises(ValueError,
+                       match='map expansion.*not valid JSON') as info:
         _convert(root, out)
     assert osp.join(root, EXPANSION) in str(info.value)
     with open(osp.join(root, EXPANSION), 'w') as f:
@@ -85,7 +86,8 @@ def test_corrupt_table(nuscenes_root, tmp_path):
     with open(osp.join(root, table), 'w') as f:
         f.write(text[:len(text) // 2])
     out = str(tmp_path / 'out')
-    with pytest.raises(ValueError, match='not a JSON table') as info:
+    with pytest.raises(ValueError,
+                       match='nuScenes table.*not valid JSON') as info:
         _convert(root, out)
     assert osp.join(root, table) in str(info.value)
     os.remove(osp.join(root, table))
@@ -104,3 +106,26 @@ def test_missing_lidar_sweep(nuscenes_root, tmp_path):
         _convert(root, out, images=False)
     assert osp.join(root, lidar, sweep) in str(info.value)
     _nothing_written(out)
+
+
+@pytest.mark.parametrize('table, field, bad', [
+    ('scene', 'name', '../../evil'),
+    ('scene', 'name', 'a/b'),
+    ('log', 'location', '../../../etc/passwd'),
+])
+def test_names_that_are_not_file_names(nuscenes_root, tmp_path, table,
+                                       field, bad):
+    path = osp.join('v1.0-mini', f'{table}.json')
+    root = linked_copy(nuscenes_root['root'], tmp_path / 'root', [path])
+    with open(osp.join(nuscenes_root['root'], path)) as f:
+        records = json.load(f)
+    records[0][field] = bad
+    with open(osp.join(root, path), 'w') as f:
+        json.dump(records, f)
+    out = str(tmp_path / 'out')
+    with pytest.raises(ValueError, match='cannot be a file name') as info:
+        _convert(root, out, images=False)
+    assert osp.join(root, path) in str(info.value)
+    assert repr(bad) in str(info.value)
+    _nothing_written(out)
+    assert sorted(os.listdir(tmp_path)) == ['root']

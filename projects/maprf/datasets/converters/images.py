@@ -1,9 +1,9 @@
-"""Camera images of a converted Argoverse 2 frame: linked or re-encoded.
+"""Camera images of a converted frame: written, linked or re-encoded.
 
-An image the network sees at the camera's full size and with the lens
-distortion left in is a symbolic link to the log's JPEG; otherwise it is
-read, undistorted (radial k1, k2, k3, OpenCV's model, same K) and/or
-resized, and written as a JPEG.
+A real camera's image that the network sees at the camera's full size and
+with the lens distortion left in is a symbolic link to the dataset's JPEG;
+otherwise it is read, undistorted (radial k1, k2, k3, OpenCV's model, same
+K) and/or resized, and written as a JPEG.
 """
 import os
 import os.path as osp
@@ -13,7 +13,21 @@ import numpy as np
 
 from ...utils import read_image
 
-__all__ = ['place_image']
+__all__ = ['write_jpeg', 'place_image']
+
+
+def write_jpeg(path: str, image: np.ndarray, quality: int) -> None:
+    """Writes an RGB image as a JPEG (``OSError`` naming the file if that
+    fails).
+
+    Args:
+        path (str): the file.
+        image (ndarray): (H, W, 3) uint8 RGB.
+        quality (int): JPEG quality, 0 to 100.
+    """
+    if not cv2.imwrite(path, image[..., ::-1],
+                       [cv2.IMWRITE_JPEG_QUALITY, quality]):
+        raise OSError(f'could not write {path}')
 
 
 def place_image(src: str, dst: str, full_size, size, K: np.ndarray,
@@ -21,7 +35,7 @@ def place_image(src: str, dst: str, full_size, size, K: np.ndarray,
     """Puts the image of one camera at ``dst``.
 
     Args:
-        src (str): the log's JPEG.
+        src (str): the dataset's JPEG.
         dst (str): where the converted dataset wants it.
         full_size (Sequence[int]): (width, height) of the calibration,
             pixels; the JPEG must have it.
@@ -46,6 +60,4 @@ def place_image(src: str, dst: str, full_size, size, K: np.ndarray,
         image = cv2.undistort(image, K, np.array([k1, k2, 0.0, 0.0, k3]))
     if size != full_size:
         image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
-    if not cv2.imwrite(dst, image[..., ::-1],
-                       [cv2.IMWRITE_JPEG_QUALITY, 95]):
-        raise OSError(f'could not write {dst}')
+    write_jpeg(dst, image, 95)

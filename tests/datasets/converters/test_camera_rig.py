@@ -1,10 +1,12 @@
+"""Camera rigs: the built-in calibrations, scaled intrinsics, bad rig
+files."""
 import json
 
 import numpy as np
 import pytest
 import torch
 
-from projects.maprf.datasets.synthetic import load_rig
+from projects.maprf.datasets.converters import load_rig
 from projects.maprf.geometry import project_points
 
 
@@ -38,6 +40,6 @@ def test_rig_file_errors(tmp_path):
     with pytest.raises(ValueError, match='not a camera rig'):
         load_rig(str(bad), 0.1)
     bad.write_text('{"cameras": [')
-    with pytest.raises(ValueError, match='not a camera rig') as info:
+    with pytest.raises(ValueError, match='camera rig.*truncated') as info:
         load_rig(str(bad), 0.1)
     assert str(bad) in str(info.value)

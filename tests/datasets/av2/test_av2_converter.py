@@ -1,6 +1,8 @@
 """Converting the real AV2 fixture log without images: info and GT files
 in the sample contract, projected 2D labels where the drivable area
-projects, neighbours, resuming, split files and bad input."""
+projects (at the cameras' resolution by default, of what the annotator
+sees), the ego height, neighbours, resuming, split files and bad
+input."""
 import json
 import os
 import os.path as osp
@@ -15,7 +17,8 @@ import shapely
 pytest.importorskip('av2')
 
 from projects.maprf.datasets.av2 import (  # noqa: E402
-    AV2Settings, convert_av2)
+    AV2Settings, convert_av2, read_ring_rig)
+from projects.maprf.datasets.info_schema import check_frame  # noqa: E402
 from projects.maprf.structures import load_map_json  # noqa: E402
 from projection_checks import drivable_masks  # noqa: E402
 
@@ -25,6 +28,8 @@ PC_RANGE = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
 
 
 def _settings(**kwargs):
+    """No images; labels at the image scale unless asked (small files)."""
+    kwargs.setdefault('label_scale', kwargs.get('image_scale', 1.0))
     return AV2Settings(images=False, **kwargs)
 
 
@@ -42,6 +47,8 @@ def test_info_and_gt_files(converted):
     assert summary == {'val': dict(logs=1, frames=2, discarded=0)}
     with open(osp.join(out, 'infos', 'val.json')) as f:
         frames = json.load(f)['frames']
+    for frame in frames:  # the one schema of frame and camera entries
+        check_frame(frame, 'infos/val.json')
     frame = frames[0]
     assert frame['token'] == f'{LOG_ID}/000' and frame['scene'] == LOG_ID
     assert set(frame) == {'token', 'scene', 'frame_index', 'timestamp',
@@ -65,6 +72,34 @@ def test_info_and_gt_files(converted):
         for label, line in zip(sample.labels, sample.polylines):
             if label == 1 and np.abs(line[:, :2]).max() < 14:
                 assert np.allclose(line[0], line[-1])  # a whole crossing
+    with open(osp.join(out, 'meta.json')) as f:
+        # the rear axle's centre rides about 0.33 m above the map's ground
+        assert 0.30 < json.load(f)['ego_height'] < 0.36
+
+
+def test_labels_at_the_cameras_resolution_beyond_the_range(av2_root,
+                                                           tmp_path):
+    out = str(tmp_path / 'out')
+    small_range = (-5.0, -5.0, -5.0, 5.0, 5.0, 3.0)
+    convert_av2(av2_root, out, AV2Settings(
+        images=False, image_scale=0.05, pc_range=small_range,
+        frames_from='poses', max_frames=1), progress=False)
+    with open(osp.join(out, 'infos', 'val.json')) as f:
+        frame = json.load(f)['frames'][0]
+    front = frame['cams'][0]
+    assert (front['width'], front['height']) == (78, 102)
+    assert (front['label_width'], front['label_height']) == (1550, 2048)
+    rig, _ = read_ring_rig(osp.join(av2_root, 'val', LOG_ID))
+    assert np.allclose(front['label_K'], rig.K[0])
+    gt = load_map_json(osp.join(out, 'gt', 'val.json')).samples[
+        frame['token']]
+    ids = set()
+    for cam in frame['cams']:
+        instance = cv2.imread(osp.join(out, cam['instance']), -1)
+        assert instance.shape == (cam['label_height'], cam['label_width'])
+        ids |= set(np.unique(instance[instance > 0]).tolist())
+    # the annotator labels what it sees, not what the 10 m range holds
+    assert len(ids) > 2 * len(gt)
 
 
 def test_instance_ids_are_consistent(converted):
@@ -86,14 +121,15 @@ def test_instance_ids_are_consistent(converted):
 
 
 def _ground_grid(av2_root, frame):
-    """Ego-frame points of the ground-height surface under a 5 cm grid
+    """Ego-frame points of the ground-height surface under an 8 cm grid
     around the ego, and whether each is in the drivable area."""
     from av2.map.map_api import ArgoverseStaticMap
     avm = ArgoverseStaticMap.from_map_dir(
         Path(av2_root, 'val', LOG_ID, 'map'), build_raster=True)
     area = shapely.union_all([shapely.Polygon(a.xyz[:, :2]).buffer(0)
                               for a in avm.vector_drivable_areas.values()])
-    x, y = np.meshgrid(np.arange(-30, 30, 0.05), np.arange(-15, 15, 0.05))
+    # as far as the annotator labels (60 m from the camera)
+    x, y = np.meshgrid(np.arange(-62, 62, 0.08), np.arange(-62, 62, 0.08))
     ego = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
     pose = np.array(frame['ego2global'])
     city = ego @ pose[:3, :3].T + pose[:3, 3]
@@ -127,8 +163,8 @@ def test_boundaries_land_where_the_drivable_area_ends(av2_root, converted):
 def test_neighbours_and_resuming(av2_root, tmp_path):
     root = av2_root
     out = str(tmp_path / 'out')
-    settings = AV2Settings(images=False, image_scale=0.05,
-                           frames_from='poses', frame_stride=5)
+    settings = _settings(image_scale=0.05, frames_from='poses',
+                         frame_stride=5)
     convert_av2(root, out, settings, progress=False)
     with open(osp.join(out, 'infos', 'val.json')) as f:
         frames = json.load(f)['frames']
@@ -163,9 +199,28 @@ def test_split_file(av2_root, tmp_path):
         convert_av2(root, out, AV2Settings(images=False), split_file)
     with open(split_file, 'w') as f:
         f.write('{"truncated": ')
-    with pytest.raises(ValueError, match='not a JSON split file') as info:
+    with pytest.raises(ValueError,
+                       match='split file.*not valid JSON') as info:
         convert_av2(root, out, AV2Settings(images=False), split_file)
     assert split_file in str(info.value)
+
+
+@pytest.mark.parametrize('spec, bad', [
+    ({'../../etc': [LOG_ID]}, '../../etc'),
+    ({'a/b': [LOG_ID]}, 'a/b'),
+    ({'train': ['../' + LOG_ID]}, '../' + LOG_ID),
+    ({LOG_ID: '.hidden'}, '.hidden'),
+])
+def test_malicious_split_file_is_refused(av2_root, tmp_path, spec, bad):
+    split_file = str(tmp_path / 'split.json')
+    with open(split_file, 'w') as f:
+        json.dump(spec, f)
+    out = tmp_path / 'deep' / 'out'
+    with pytest.raises(ValueError, match='cannot be a file name') as info:
+        convert_av2(av2_root, str(out), _settings(image_scale=0.05),
+                    split_file, progress=False)
+    assert split_file in str(info.value) and repr(bad) in str(info.value)
+    assert os.listdir(tmp_path) == ['split.json']  # nothing written
 
 
 def test_bad_logs_leave_nothing_behind(av2_root, tmp_path):

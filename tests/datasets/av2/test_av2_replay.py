@@ -1,18 +1,23 @@
 """The Argoverse 2 replay renders a real log's map, ground height, poses and
 calibration (fixture: tests/data/av2, a real Pittsburgh log without
-images)."""
+images), as a data root or as an Argoverse 2 sensor log that the real
+converter reads."""
+import json
+import os
 import os.path as osp
 import shutil
 
+import cv2
 import numpy as np
 import pytest
 
 pytest.importorskip('av2')
 
 from projects.maprf.datasets import BaseMapDataset  # noqa: E402
+from projects.maprf.datasets.av2 import (  # noqa: E402
+    RING_CAMERAS, AV2Settings, convert_av2, create_replay, load_av2_log,
+    read_poses, read_ring_rig, write_replay_log)
 from projects.maprf.datasets.synthetic import WorldSettings  # noqa: E402
-from projects.maprf.datasets.synthetic.av2_replay import (  # noqa: E402
-    create_replay, load_av2_log)
 from projects.maprf.structures import load_map_json  # noqa: E402
 
 LOG = osp.join(osp.dirname(__file__), '..', '..', 'data', 'av2',
@@ -51,9 +56,17 @@ def test_real_log_geometry(replay):
     assert osp.isfile(osp.join(replay, 'gt', 'val.json'))
 
 
+def test_the_ego_height_is_measured(replay):
+    with open(osp.join(replay, 'meta.json')) as f:
+        meta = json.load(f)
+    # AV2's ego origin is the rear axle's centre, about 0.33 m up
+    assert 0.30 < meta['ego_height'] < 0.36
+    assert meta['settings']['label_scale'] == 3
+
+
 def test_zebras_are_painted():
     import shapely
-    world, _, _, _ = load_av2_log(LOG, SETTINGS)
+    world = load_av2_log(LOG, SETTINGS).world
     raster = world.raster
     rows, cols = np.mgrid[0:raster.height.shape[0]:4,
                           0:raster.height.shape[1]:4]
@@ -85,3 +98,39 @@ def test_broken_logs_are_named(tmp_path):
     with pytest.raises(ValueError, match='cannot read the log') as info:
         load_av2_log(broken, SETTINGS)
     assert broken in str(info.value)
+
+
+def test_the_replay_as_a_sensor_log_converts_with_its_images(tmp_path):
+    root = str(tmp_path / 'av2')
+    folder = write_replay_log(LOG, root, 'val', SETTINGS)
+    assert folder == osp.join(root, 'val', osp.basename(LOG))
+    assert sorted(os.listdir(folder)) == [
+        'calibration', 'city_SE3_egovehicle.feather', 'map', 'sensors']
+    stamps = read_poses(folder)[0]
+    frames = sorted(os.listdir(osp.join(folder, 'sensors', 'lidar')))
+    assert len(frames) == 160 and set(int(f[:-8]) for f in frames) <= set(
+        stamps)
+    rig, distortion = read_ring_rig(folder, RING_CAMERAS)
+    assert (distortion == 0).all()
+    full, _ = read_ring_rig(LOG, RING_CAMERAS)  # the log's own cameras
+    assert np.allclose(rig.cam2ego, full.cam2ego, atol=1e-9)
+    assert tuple(rig.sizes[0]) == (46, 61)  # portrait, 0.03 x 1550 x 2048
+    out = str(tmp_path / 'converted')
+    summary = convert_av2(root, out, AV2Settings(max_frames=6),
+                          progress=False)
+    assert summary == {'val': dict(logs=1, frames=6, discarded=0)}
+    dataset = BaseMapDataset(out, 'infos/val.json')
+    sample = dataset[2]
+    front = sample['cams'][0]
+    assert osp.islink(dataset.data_list[2]['cams'][0]['image'])  # linked
+    assert front['image'].shape == (61, 46, 3)
+    assert front['label_size'] == (46, 61)  # the rendered resolution
+    sky = front['image'][:5].mean((0, 1))
+    assert sky[2] > sky[0]  # the rendered sky, blue over red
+    assert sum((lab['semantic'] != 255).sum()
+               for lab in sample['labels2d']) > 100
+    with open(osp.join(out, 'meta.json')) as f:
+        assert 0.30 < json.load(f)['ego_height'] < 0.36
+    image = cv2.imread(osp.join(folder, 'sensors', 'cameras',
+                                'ring_side_left', frames[2][:-8] + '.jpg'))
+    assert image.shape == (46, 61, 3)
