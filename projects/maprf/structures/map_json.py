@@ -12,15 +12,13 @@
 coordinates. Loading validates everything and names the file, token and
 element index of the first problem; writing is atomic.
 """
-import gzip
-import json
 import math
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, Optional, Sequence
 
 import numpy as np
 
-from ..utils import dump_json_atomic
+from ..utils import dump_json_atomic, read_json
 from .map_elements import MAP_CLASSES, MapElements
 
 __all__ = ['MapJSONError', 'MapJSONSample', 'MapJSON', 'load_map_json',
@@ -161,13 +159,10 @@ def load_map_json(path, classes: Sequence[str] = MAP_CLASSES) -> MapJSON:
             token and the element index.
         FileNotFoundError: there is no such file.
     """
-    opener = gzip.open if str(path).endswith('.gz') else open
     try:
-        with opener(path, 'rt', encoding='utf-8') as f:
-            raw = json.load(f)
-    except (json.JSONDecodeError, EOFError, gzip.BadGzipFile) as e:
-        raise MapJSONError(f'{path}: not valid JSON ({e}); a truncated or '
-                           'corrupt file?') from None
+        raw = read_json(path, 'map JSON file')
+    except ValueError as e:  # not JSON: truncated or corrupt
+        raise MapJSONError(str(e)) from None
     if not isinstance(raw, dict) or not isinstance(raw.get('samples'), list):
         raise MapJSONError(f"{path}: missing key 'samples' (a list)")
     meta = raw.get('meta', {})

@@ -22,8 +22,10 @@ class MapSample:
         image_size (tuple[int, int]): (H, W) of the packed images, pixels.
         labels3d (MapElements, optional): the label set's elements, ego
             frame, metres (None: the dataset has no label set).
-        semantic (Tensor, optional): (N, H, W) uint8 2D class labels of the
-            cameras (255 none), when the dataset loads them.
+        semantic (Tensor, optional): (N, H', W') uint8 2D class labels of
+            the cameras (255 none), when the dataset loads them: the
+            images' field of view at the labels' own resolution (e.g. the
+            cameras' native one, larger than ``image_size``).
     """
 
     token: str

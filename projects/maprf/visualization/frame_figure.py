@@ -1,8 +1,10 @@
 """One frame as a picture: the camera images with their 2D labels
-overlaid, and a bird's-eye view of the map elements (GT and, optionally,
+overlaid (at the labels' own size: an image of another size is resized to
+it), and a bird's-eye view of the map elements (GT and, optionally,
 predictions, which are also projected into the images)."""
 from typing import Optional
 
+import cv2
 import matplotlib
 import numpy as np
 import torch
@@ -26,6 +28,12 @@ _OUTLINE = [patheffects.Stroke(linewidth=2.6, foreground='black'),
 
 
 def _overlay(image, semantic, alpha=0.65):
+    """The image at the labels' size with the labels' colours blended
+    in."""
+    height, width = semantic.shape
+    if image.shape[:2] != (height, width):
+        image = cv2.resize(image, (width, height),
+                           interpolation=cv2.INTER_LINEAR)
     out = image.astype(np.float32)
     known = semantic < len(CLASS_COLOURS)
     out[known] = (1 - alpha) * out[known] + alpha * CLASS_COLOURS[
@@ -43,17 +51,18 @@ def _draw_elements(ax, sample, style, label_prefix):
         drawn.add(name)
 
 
-def _draw_projected(ax, sample, cam, min_depth=0.5):
-    """Elements with 3D points projected into a camera image (dashed;
-    the parts in front of the camera)."""
-    height, width = cam['image'].shape[:2]
+def _draw_projected(ax, sample, cam, size, min_depth=0.5):
+    """Elements with 3D points projected into a camera's labels (dashed;
+    the parts in front of the camera), ``size`` (H, W) the labels'."""
+    height, width = size
     for label, points in zip(sample.labels, sample.polylines):
         if points.shape[1] < 3:
             continue
         dense = densify_polyline(points, 0.5)
-        uv, depth = project_points(torch.as_tensor(dense),
-                                   torch.as_tensor(cam['K']),
-                                   torch.as_tensor(cam['cam2ego']))
+        uv, depth = project_points(
+            torch.as_tensor(dense),
+            torch.as_tensor(cam.get('label_K', cam['K'])),
+            torch.as_tensor(cam['cam2ego']))
         uv = uv.numpy()
         uv[depth.numpy() < min_depth] = np.nan
         ax.plot(uv[:, 0], uv[:, 1], '--', color=CLASS_COLOURS[label] / 255,
@@ -82,7 +91,7 @@ def draw_frame(sample: dict, gt: Optional[MapJSONSample], out_file: str,
 
     Args:
         sample (dict): a sample of the contract (images and ``labels2d``
-            loaded).
+            loaded; each camera drawn at its labels' size, ``label_K``).
         gt (MapJSONSample, optional): the frame's GT elements, ego frame.
         out_file (str): the PNG to write (atomically).
         prediction (MapJSONSample, optional): predicted elements, drawn
@@ -105,12 +114,12 @@ def draw_frame(sample: dict, gt: Optional[MapJSONSample], out_file: str,
     for r, row in enumerate(rows):
         for c, k in enumerate(row):
             ax = fig.add_subplot(grid[r, c])
-            ax.imshow(_overlay(cams[k]['image'],
-                               sample['labels2d'][k]['semantic']))
+            semantic = sample['labels2d'][k]['semantic']
+            ax.imshow(_overlay(cams[k]['image'], semantic))
             ax.set_title(cams[k]['name'], fontsize=8)
             ax.axis('off')
             if prediction is not None:
-                _draw_projected(ax, confident, cams[k])
+                _draw_projected(ax, confident, cams[k], semantic.shape)
     bev = fig.add_subplot(grid[:, cols])
     if gt is not None:
         _draw_elements(bev, gt, '-', 'GT ')

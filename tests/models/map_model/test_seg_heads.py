@@ -13,12 +13,35 @@ PC_RANGE = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
 def test_class_masks_keep_thin_lines_when_pooled():
     semantic = torch.full((1, 8, 8), 255, dtype=torch.uint8)
     semantic[0, 3, :] = 1  # one-pixel line of class 1
-    masks = class_masks(semantic, 3, (2, 2), merge=False)
+    masks = class_masks(semantic, 3, (2, 2), merge=False, cell=(4, 4))
     assert masks.shape == (1, 3, 2, 2)
     assert masks[0, 1, 0].tolist() == [1.0, 1.0]
     assert masks[0, 1, 1].sum() == 0 and masks[0, [0, 2]].sum() == 0
-    merged = class_masks(semantic, 3, (2, 2), merge=True)
+    merged = class_masks(semantic, 3, (2, 2), merge=True, cell=(4, 4))
     assert merged.shape == (1, 1, 2, 2)
+
+
+def test_pv_targets_do_not_depend_on_the_label_resolution():
+    """Labels at the images' size and at 3 x give the same feature-cell
+    targets, also for images padded to whole cells (15 x 30 images, 16 x
+    32 padded, stride 4)."""
+    torch.manual_seed(0)
+    small = torch.full((1, 2, 15, 30), 255, dtype=torch.uint8)
+    small[0, 0, 14, 3:20] = 0  # the last row: the padded cells' row
+    small[0, 1, 2:9, 29] = 2  # the last column
+    small[0, 1, 6, 7] = 1
+    large = small.repeat_interleave(3, 2).repeat_interleave(3, 3)
+    head = PVSegHead(in_channels=4, merge_classes=False)
+    logits = head(torch.randn(1, 2, 4, 4, 8))
+    losses = [head.loss(logits, labels, (15, 30), (16, 32))['loss_pv_seg']
+              for labels in (small, large)]
+    assert torch.allclose(*losses)
+    cells = [class_masks(labels.flatten(0, 1), 3, (4, 8), False, cell)
+             for labels, cell in ((small, (4, 4)), (large, (12, 12)))]
+    assert torch.equal(*cells)
+    assert cells[0][0, 0, 3, :5].tolist() == [1.0] * 5  # row 14 -> cell 3
+    assert cells[0][1, 2, :3, 7].tolist() == [1.0] * 3  # column 29 -> 7
+    assert cells[0].sum() == 5 + 3 + 1
 
 
 def test_bev_targets_follow_the_elements():
@@ -45,7 +68,8 @@ def test_seg_losses_fall():
     first = None
     for _ in range(40):
         loss = (bev_head.loss(bev_head(bev), labels)['loss_bev_seg'] +
-                pv_head.loss(pv_head(feats), semantic)['loss_pv_seg'])
+                pv_head.loss(pv_head(feats), semantic, (16, 32),
+                             (16, 32))['loss_pv_seg'])
         first = float(loss.detach()) if first is None else first
         optimizer.zero_grad()
         loss.backward()

@@ -92,10 +92,11 @@ class MapQR(BaseModel):
             return outputs
         if mode == 'predict':
             return self.head.predict(outputs, tokens)
-        return self._losses(outputs, feats, bev, data_samples, tokens)
+        return self._losses(outputs, feats, bev, data_samples, tokens,
+                            tuple(inputs.shape[-2:]))
 
-    def _losses(self, outputs, feats, bev, data_samples,
-                tokens) -> Dict[str, torch.Tensor]:
+    def _losses(self, outputs, feats, bev, data_samples, tokens,
+                input_size) -> Dict[str, torch.Tensor]:
         labels3d = [s.labels3d for s in data_samples]
         if any(labels is None for labels in labels3d):
             raise ValueError('MapQR needs labels3d to train: name a label '
@@ -113,7 +114,8 @@ class MapQR(BaseModel):
                                  'training dataset')
             losses.update(self.pv_seg_head.loss(
                 self.pv_seg_head(feats),
-                torch.stack(semantic).to(feats.device)))
+                torch.stack(semantic).to(feats.device),
+                data_samples[0].image_size, input_size))
         for name, value in losses.items():
             _check_finite(name, value, tokens)
         return losses

@@ -1,14 +1,13 @@
 """PVSegHead: the auxiliary perspective-view segmentation, supervised by
 the 2D labels."""
-from typing import Dict, Optional
+from typing import Dict, Optional, Sequence
 
 import torch
-import torch.nn.functional as F
 from mmengine.model import BaseModule
 from torch import nn
 
 from ...registry import MODELS
-from ...structures import MAP_CLASSES, NO_CLASS
+from ...structures import MAP_CLASSES
 from .seg_losses import class_masks, segmentation_bce
 
 __all__ = ['PVSegHead']
@@ -17,8 +16,9 @@ __all__ = ['PVSegHead']
 @MODELS.register_module()
 class PVSegHead(BaseModule):
     """A convolution head on each camera's features, supervised by the 2D
-    class labels max-pooled to the feature grid (MapTRv2's PV loss; here
-    the weak 2D labels themselves).
+    class labels resampled to the feature grid (a cell is positive where a
+    labelled pixel's centre falls in it, whatever the labels' resolution;
+    MapTRv2's PV loss, here the weak 2D labels themselves).
 
     Args:
         in_channels (int): feature channels.
@@ -48,24 +48,28 @@ class PVSegHead(BaseModule):
         out = self.conv(feats.flatten(0, 1))
         return out.view(batch, cams, *out.shape[1:])
 
-    def loss(self, logits: torch.Tensor,
-             semantic: torch.Tensor) -> Dict[str, torch.Tensor]:
+    def loss(self, logits: torch.Tensor, semantic: torch.Tensor,
+             image_size: Sequence[int],
+             input_size: Sequence[int]) -> Dict[str, torch.Tensor]:
         """Args:
-            logits (Tensor): (B, N, 1 or 3, h, w) the head's output.
-            semantic (Tensor): (B, N, H, W) uint8 2D class labels (255
-                none).
+            logits (Tensor): (B, N, 1 or 3, h, w) the head's output; the
+                (h, w) feature cells tile the padded input images.
+            semantic (Tensor): (B, N, H', W') uint8 2D class labels (255
+                none) of the images' field of view, at the labels' own
+                resolution (e.g. 3 x the images', or the cameras' native).
+            image_size (Sequence[int]): (H, W) of the images, pixels.
+            input_size (Sequence[int]): (H_pad, W_pad) of the images padded
+                at the bottom and right (the data preprocessor), pixels.
 
         Returns:
             dict: ``loss_pv_seg``.
         """
-        # pad the labels like the images (bottom, right) to whole cells
         feat_h, feat_w = logits.shape[-2:]
-        height, width = semantic.shape[-2:]
-        stride = max(-(-height // feat_h), -(-width // feat_w))
-        semantic = F.pad(semantic, (0, feat_w * stride - width, 0,
-                                    feat_h * stride - height),
-                         value=NO_CLASS)
+        label_h, label_w = semantic.shape[-2:]
+        # a feature cell in label pixels: padded-image stride x label scale
+        cell = (input_size[0] / feat_h * label_h / image_size[0],
+                input_size[1] / feat_w * label_w / image_size[1])
         target = class_masks(semantic.flatten(0, 1), len(MAP_CLASSES),
-                             (feat_h, feat_w), self.merge_classes)
+                             (feat_h, feat_w), self.merge_classes, cell)
         return dict(loss_pv_seg=self.loss_weight * segmentation_bce(
             logits.flatten(0, 1), target, self.pos_weight))

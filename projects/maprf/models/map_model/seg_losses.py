@@ -9,24 +9,36 @@ __all__ = ['segmentation_bce', 'class_masks']
 
 
 def class_masks(semantic: torch.Tensor, num_classes: int,
-                size: Sequence[int], merge: bool) -> torch.Tensor:
-    """Per-class masks of 2D class labels, max-pooled to a feature grid
-    (a thin line marks every cell it crosses).
+                size: Sequence[int], merge: bool,
+                cell: Sequence[float]) -> torch.Tensor:
+    """Per-class masks of 2D class labels on a feature grid: a cell is set
+    where the centre of a pixel of that class falls in it (a thin line
+    marks every cell it crosses).
 
     Args:
         semantic (Tensor): (B, H, W) uint8 class ids (others: none).
         num_classes (int): classes C.
         size (Sequence[int]): (h, w) of the grid.
         merge (bool): one channel for all classes.
+        cell (Sequence[float]): (height, width) of a grid cell in label
+            pixels (cell (0, 0) starts at the labels' top left corner;
+            pixels past the grid go to its last row or column).
 
     Returns:
         Tensor: (B, 1 or C, h, w) float 0/1 masks.
     """
-    classes = torch.arange(num_classes, device=semantic.device)
-    masks = (semantic.long()[:, None] == classes[:, None, None]).float()
-    if merge:
-        masks = masks.amax(1, keepdim=True)
-    return F.adaptive_max_pool2d(masks, tuple(size))
+    h, w = (int(v) for v in size)
+    batch, rows, cols = torch.nonzero(semantic.long() < num_classes,
+                                      as_tuple=True)
+    channel = (torch.zeros_like(batch) if merge else
+               semantic[batch, rows, cols].long())
+    row = ((rows + 0.5) / cell[0]).long().clamp(max=h - 1)
+    col = ((cols + 0.5) / cell[1]).long().clamp(max=w - 1)
+    masks = semantic.new_zeros((semantic.shape[0],
+                                1 if merge else num_classes, h, w),
+                               dtype=torch.float32)
+    masks[batch, channel, row, col] = 1.0
+    return masks
 
 
 def segmentation_bce(logits: torch.Tensor, target: torch.Tensor,
