@@ -7,7 +7,10 @@ default_hooks = dict(
     logger=dict(type='LoggerHook', interval=20),
     param_scheduler=dict(type='ParamSchedulerHook'),
     checkpoint=dict(type='CheckpointHook', interval=1, max_keep_ckpts=3),
-    sampler_seed=dict(type='DistSamplerSeedHook'))
+    sampler_seed=dict(type='DistSamplerSeedHook'),
+    # torch's CPU threads fitted to the cores other processes leave
+    # (docs/benchmarks.md, "Training speed")
+    thread_governor=dict(type='ThreadGovernorHook'))
 
 env_cfg = dict(
     cudnn_benchmark=False,

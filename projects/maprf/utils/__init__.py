@@ -1,8 +1,12 @@
-from .fileio import atomic_write, dump_json_atomic
+from .fileio import atomic_write, dump_json_atomic, read_json
 from .image_io import read_image
+from .path_names import check_path_name
 from .runner_cli import add_runner_arguments, load_runner_config
+from .shared_work import process_rank, wait_until
+from .thread_governor import ThreadGovernor
 
 __all__ = [
-    'atomic_write', 'dump_json_atomic', 'read_image', 'add_runner_arguments',
-    'load_runner_config'
+    'atomic_write', 'dump_json_atomic', 'read_json', 'read_image',
+    'check_path_name', 'add_runner_arguments', 'load_runner_config',
+    'process_rank', 'wait_until', 'ThreadGovernor'
 ]
