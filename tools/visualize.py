@@ -6,14 +6,25 @@ with ``--labels``, label sets against the GT in a BEV and a side view.
                               [--pred PREDS.json] [--out frame.png]
     python tools/visualize.py DATA_ROOT --token T
                               --labels NAME=LABELS.json [...] --out cmp.png
+    python tools/visualize.py DATA_ROOT --token T
+                              --nerf-round LABELS.json.round
+                              [--camera NAME] --out rendered.png
+
+``--nerf-round``: a camera's 2D labels beside the semantics and opacity
+the round's trained MC-NeRF renders for it (conditioned on the frame's
+kept predictions; ``tools/make_labels.py nerf`` makes the folder).
 """
 import argparse
 import os.path as osp
 import sys
 
+import torch
+
 from projects.maprf.datasets import BaseMapDataset
+from projects.maprf.engine import load_round
 from projects.maprf.structures import load_map_json
-from projects.maprf.visualization import draw_frame, draw_label_comparison
+from projects.maprf.visualization import (draw_frame, draw_label_comparison,
+                                          draw_rendered_semantics)
 
 
 def parse_args(argv=None):
@@ -26,8 +37,34 @@ def parse_args(argv=None):
     parser.add_argument('--pred', help='predictions (map JSON) to draw')
     parser.add_argument('--labels', nargs='+', metavar='NAME=FILE',
                         help='label sets (map JSON) to compare with the GT')
+    parser.add_argument('--nerf-round', help="a self-training round's "
+                        'folder: draw the MC-NeRF\'s rendering of a camera')
+    parser.add_argument('--camera', help='--nerf-round: the camera (name; '
+                        'default the first)')
     parser.add_argument('--out', default='frame.png', help='PNG to write')
     return parser.parse_args(argv)
+
+
+def draw_round_rendering(sample, folder, camera, out_file):
+    """A camera's 2D labels against the round's MC-NeRF rendering."""
+    nerf, predictions, matches = load_round(folder)
+    token = sample['token']
+    if token not in matches:
+        raise ValueError(f'{folder} has no matches for {token}')
+    names = [cam['name'] for cam in sample['cams']]
+    if camera and camera not in names:
+        raise ValueError(f'{token} has no camera {camera!r} ({names})')
+    index = names.index(camera) if camera else 0
+    cam, labels = sample['cams'][index], sample['labels2d'][index]
+    height, width = labels['semantic'].shape
+    points = nerf.neural_points([matches[token].select(predictions[token])])
+    out = nerf.render_camera(
+        torch.as_tensor(cam.get('label_K', cam['K'])),
+        torch.as_tensor(cam['cam2ego']), height, width, points)
+    draw_rendered_semantics(
+        labels['semantic'], out.semantics.numpy().reshape(height, width, -1),
+        out.opacity.numpy().reshape(height, width), out_file,
+        f'{token} {names[index]}')
 
 
 def _label_sets(specs, token):
@@ -62,7 +99,13 @@ def main(argv=None):
         label_sets = _label_sets(args.labels or (), sample['token'])
     except (FileNotFoundError, ValueError, KeyError, IndexError) as e:
         sys.exit(f'error: {e}')
-    if label_sets:
+    if args.nerf_round:
+        try:
+            draw_round_rendering(sample, args.nerf_round, args.camera,
+                                 args.out)
+        except (FileNotFoundError, ValueError) as e:
+            sys.exit(f'error: {e}')
+    elif label_sets:
         if gt is None:
             sys.exit(f'error: --labels needs the GT file {gt_file}')
         draw_label_comparison(gt, label_sets, args.out)

@@ -2,17 +2,21 @@
 
 Importing this package registers every MapRF component in the ``maprf``
 scope (configs: ``custom_imports=dict(imports=['projects.maprf'])``) and
-applies the mmengine fixes of :mod:`projects.maprf.compat`.
+applies the mmengine fixes of :mod:`projects.maprf.compat` and the atomic
+checkpoint writes of :mod:`projects.maprf.engine`.
 """
 from . import compat
 from .registry import SCOPE
 
 compat.apply_patches()
 
-from . import (datasets, evaluation, geometry,  # noqa: E402
-               label_generators, models, structures, visualization)
+from . import (datasets, engine, evaluation, geometry,  # noqa: E402
+               label_generators, matchers, models, structures,
+               visualization)
+
+engine.make_checkpoint_writes_atomic()
 
 __all__ = [
-    'SCOPE', 'compat', 'datasets', 'evaluation', 'geometry',
-    'label_generators', 'models', 'structures', 'visualization'
+    'SCOPE', 'compat', 'datasets', 'engine', 'evaluation', 'geometry',
+    'label_generators', 'matchers', 'models', 'structures', 'visualization'
 ]

@@ -82,7 +82,8 @@ FUNCTIONS = _child('function', MMENGINE_FUNCTIONS)
 # MapRF's own registries (no mmengine parent).
 LABEL_GENERATORS = Registry('label generator', scope=SCOPE,
                             locations=[f'{_PKG}.label_generators'])
-MATCHERS = Registry('matcher', scope=SCOPE)
+MATCHERS = Registry('matcher', scope=SCOPE,
+                    locations=[f'{_PKG}.matchers'])
 
 # mmengine imports ``<scope>.registry`` when it switches to a scope; the scope
 # is 'maprf' while the package is 'projects.maprf', so alias this module.

@@ -1,5 +1,8 @@
-"""Pictures: multi-view overlays, BEV plots and label comparisons."""
+"""Pictures: multi-view overlays, BEV plots, label comparisons and the
+MC-NeRF's rendered semantics."""
 from .frame_figure import CLASS_COLOURS, draw_frame
 from .label_comparison import draw_label_comparison
+from .rendered_semantics import draw_rendered_semantics
 
-__all__ = ['CLASS_COLOURS', 'draw_frame', 'draw_label_comparison']
+__all__ = ['CLASS_COLOURS', 'draw_frame', 'draw_label_comparison',
+           'draw_rendered_semantics']

@@ -1,0 +1,79 @@
+"""Matching every frame of a split (the round's second stage), and the
+matches file (JSON)."""
+from typing import Dict, Optional
+
+from tqdm import tqdm
+
+from ...label_generators import dataset_scenes
+from ...structures import (InstanceMatches, LabelledRays, MapElements,
+                           MapPrediction)
+from ...utils import dump_json_atomic, read_json
+
+__all__ = ['match_split', 'dump_matches', 'load_matches']
+
+
+def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
+                labels: Optional[Dict[str, MapElements]] = None,
+                progress: bool = True) -> Dict[str, InstanceMatches]:
+    """The matches of every frame of a dataset.
+
+    Args:
+        matcher (BaseMatcher): the matcher.
+        dataset: frames with 2D labels (see :class:`SceneFrames`).
+        predictions (dict): token -> the frame's MapPrediction.
+        labels (dict, optional): token -> the frame's elements in the
+            previous round's label set (for matchers that need them;
+            frames without an entry have none).
+        progress (bool): show a progress bar.
+
+    Returns:
+        dict: token -> InstanceMatches, in dataset order.
+
+    Raises:
+        ValueError: a frame without predictions, or a matcher that needs
+            labels without them.
+    """
+    if matcher.needs_labels and labels is None:
+        raise ValueError(f'{type(matcher).__name__} needs the previous '
+                         "round's label set: the training dataset names no "
+                         'label_file')
+    out = {}
+    with tqdm(total=len(dataset.data_list), desc='match', unit='frame',
+              disable=not progress) as bar:
+        for scene in dataset_scenes(dataset):
+            for token in scene.tokens:
+                if token not in predictions:
+                    raise ValueError(f'{token}: no predictions')
+                frame_labels = None
+                if labels is not None:
+                    frame_labels = labels.get(token, MapElements.empty())
+                out[token] = matcher.match(
+                    predictions[token],
+                    LabelledRays.from_sample(scene.sample(token)),
+                    frame_labels)
+                bar.update(1)
+    return {info['token']: out[info['token']] for info in dataset.data_list}
+
+
+def dump_matches(path: str, matches: Dict[str, InstanceMatches],
+                 meta: Optional[dict] = None) -> None:
+    """Writes matches as JSON, atomically."""
+    dump_json_atomic(dict(meta=dict(meta or {}),
+                          frames=[m.to_json() for m in matches.values()]),
+                     path)
+
+
+def load_matches(path: str) -> Dict[str, InstanceMatches]:
+    """Reads matches written by :func:`dump_matches`.
+
+    Raises:
+        ValueError: a malformed file (naming it and the frame).
+    """
+    raw = read_json(path, 'matches file')
+    if not isinstance(raw, dict) or not isinstance(raw.get('frames'), list):
+        raise ValueError(f"{path}: missing key 'frames' (a list)")
+    out = {}
+    for frame in raw['frames']:
+        matches = InstanceMatches.from_json(frame, path)
+        out[matches.token] = matches
+    return out

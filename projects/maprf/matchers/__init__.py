@@ -1,0 +1,17 @@
+"""Matchers: which of a frame's predictions condition the MC-NeRF
+(Map-to-Ray Matching and the paper's two alternatives), their shared
+costs and the ray groups."""
+from .assignment import focal_class_cost, gated_matches, hungarian
+from .base_matcher import BaseMatcher
+from .confidence_nms_matcher import ConfidenceNMSMatcher
+from .hierarchical_matcher import HierarchicalMatcher
+from .map_to_ray_cost import map_to_ray_cost
+from .map_to_ray_matcher import MapToRayMatcher
+from .ray_groups import RayGroups, point_ray_distances
+
+__all__ = [
+    'BaseMatcher', 'ConfidenceNMSMatcher', 'HierarchicalMatcher',
+    'MapToRayMatcher', 'RayGroups', 'focal_class_cost', 'gated_matches',
+    'hungarian',
+    'map_to_ray_cost', 'point_ray_distances'
+]

@@ -1,0 +1,114 @@
+"""MapToRayMatcher: Map-to-Ray Matching (paper, Sec. III-C, Eq. 9-10)."""
+from typing import Optional, Sequence
+
+import numpy as np
+
+from ..registry import MATCHERS
+from ..structures import (MAP_CLASSES, InstanceMatches, LabelledRays,
+                          MapElements, MapPrediction)
+from .assignment import focal_class_cost, gated_matches
+from .base_matcher import BaseMatcher
+from .map_to_ray_cost import map_to_ray_cost
+from .ray_groups import RayGroups
+
+__all__ = ['MapToRayMatcher']
+
+
+@MATCHERS.register_module()
+class MapToRayMatcher(BaseMatcher):
+    """Matches a frame's predictions to its 2D instances through their
+    rays, and keeps the geometrically consistent ones.
+
+    The 2D labels of the frame's cameras form one ray group per 2D
+    instance (its class: the majority of its pixels). Each (prediction,
+    group) pair costs ``class_weight`` x the focal class cost
+    (:func:`focal_class_cost`) plus ``geometric_weight`` x the Map-to-Ray
+    cost (:func:`map_to_ray_cost`: mean L1 distance in metres between the
+    predicted points and their projections on the group's rays resampled
+    along the prediction, best permutation-equivalent order); the
+    Hungarian algorithm assigns predictions to groups one to one, and a
+    matched pair is kept only if its geometric cost is at most
+    ``max_geometric_cost`` (the gate: a prediction whose points stray from
+    every ray of its instance is not a sound condition). The gate is
+    geometric only: a kept element of another class still places neural
+    points where its instance is, and the pseudo label's class comes from
+    the 2D labels.
+
+    Args:
+        class_weight (float): weight of the focal class cost.
+        geometric_weight (float): weight of the geometric cost (per
+            metre).
+        max_geometric_cost (float): the gate, metres (unweighted).
+        min_score (float): predictions below this score are not matched.
+        max_rays (int): rays per group (evenly spaced over its pixels).
+        closed_classes (Sequence[int]): classes of closed rings.
+        alpha (float): focal alpha.
+        gamma (float): focal gamma.
+    """
+
+    def __init__(self,
+                 class_weight: float = 2.0,
+                 geometric_weight: float = 1.0,
+                 max_geometric_cost: float = 1.0,
+                 min_score: float = 0.1,
+                 max_rays: int = 64,
+                 closed_classes: Sequence[int] = (
+                     MAP_CLASSES.index('ped_crossing'), ),
+                 alpha: float = 0.25,
+                 gamma: float = 2.0):
+        if max_rays < 1 or max_geometric_cost <= 0:
+            raise ValueError(f'max_rays must be >= 1 and max_geometric_cost '
+                             f'> 0, got {max_rays} and {max_geometric_cost}')
+        self.class_weight = class_weight
+        self.geometric_weight = geometric_weight
+        self.max_geometric_cost = max_geometric_cost
+        self.min_score = min_score
+        self.max_rays = max_rays
+        self.closed_classes = tuple(int(c) for c in closed_classes)
+        self.alpha = alpha
+        self.gamma = gamma
+
+    def settings(self) -> dict:
+        """The matcher's settings (for provenance)."""
+        return dict(matcher='MapToRayMatcher',
+                    class_weight=self.class_weight,
+                    geometric_weight=self.geometric_weight,
+                    max_geometric_cost=self.max_geometric_cost,
+                    min_score=self.min_score, max_rays=self.max_rays,
+                    closed_classes=list(self.closed_classes),
+                    alpha=self.alpha, gamma=self.gamma)
+
+    def match(self, prediction: MapPrediction, rays: LabelledRays,
+              labels: Optional[MapElements] = None) -> InstanceMatches:
+        """Matches one frame's predictions to its ray groups (see the
+        class description).
+
+        Args:
+            prediction (MapPrediction): the frame's predictions.
+            rays (LabelledRays): its labelled rays (frame 0 is used).
+            labels (MapElements, optional): unused.
+
+        Returns:
+            InstanceMatches: ``instances`` and ``targets`` the 2D instance
+            ids, ``orders`` the best order of the slot rays.
+
+        Raises:
+            ValueError: a cost is NaN or infinite, naming the frame.
+        """
+        elements = prediction.elements
+        candidates = np.flatnonzero(elements.scores >= self.min_score)
+        groups = RayGroups.from_rays(rays, self.max_rays)
+        if not len(candidates) or not len(groups):
+            return InstanceMatches.empty(prediction.token, len(elements))
+        if elements.dims != 3:
+            raise ValueError(f'{prediction.token}: Map-to-Ray Matching '
+                             'needs 3D predictions')
+        geometric, order = map_to_ray_cost(elements.points[candidates],
+                                           groups, self.closed_classes)
+        classes = self.class_weight * focal_class_cost(
+            elements.scores[candidates], elements.labels[candidates],
+            groups.labels, self.alpha, self.gamma)
+        return gated_matches(prediction.token, len(elements), candidates,
+                             classes, geometric, order, groups.instances,
+                             groups.instances, self.geometric_weight,
+                             self.max_geometric_cost, 'MapToRayMatcher')

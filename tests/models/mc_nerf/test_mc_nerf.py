@@ -1,0 +1,100 @@
+"""The MC-NeRF end to end: shapes and gradients of a rendering, empty
+space, and the known-height recovery on a constructed multi-view scene."""
+import numpy as np
+import pytest
+import torch
+from height_scene import height_scene, wrong_height_prediction
+
+from projects.maprf.registry import MODELS
+from projects.maprf.structures import MapElements, MapPrediction
+
+
+def small_nerf(**kw):
+    return MODELS.build(dict(
+        type='MCNeRF', instance_dims=16,
+        encoding=dict(bands=4, min_wavelength=0.5, max_wavelength=20.0),
+        **kw))
+
+
+def tensors(rays):
+    return (torch.as_tensor(rays.origins, dtype=torch.float32),
+            torch.as_tensor(rays.directions, dtype=torch.float32),
+            torch.zeros(len(rays), dtype=torch.long))
+
+
+def test_rendering_shapes_and_gradients():
+    torch.manual_seed(0)
+    nerf = small_nerf(radius=1.5)
+    rays = height_scene(labelled=10, background=20)
+    origins, directions, frames = tensors(rays)
+    points = nerf.neural_points([wrong_height_prediction()])
+    assert len(points) == 20 and points.num_frames == 1
+    out = nerf.render(origins, directions, frames, points)
+    assert out.semantics.shape == (len(rays), 3)
+    assert out.embeddings.shape == (len(rays), 8)
+    assert ((out.opacity >= 0) & (out.opacity <= 1 + 1e-6)).all()
+    assert (out.semantics <= out.opacity[:, None] + 1e-6).all()
+    losses = nerf.loss(out, torch.as_tensor(rays.classes),
+                       torch.as_tensor(rays.instances),
+                       torch.as_tensor(rays.cameras))
+    sum(losses.values()).backward()
+    for name in ('f1', 'f2', 'f3', 'f4', 'f5', 'f6', 'f7'):
+        grads = [p.grad for p in getattr(nerf.field, name).parameters()]
+        assert all(g is not None and torch.isfinite(g).all()
+                   for g in grads), name
+        assert sum(g.abs().sum() for g in grads) > 0, name
+
+
+def test_frame_without_points_renders_nothing():
+    nerf = small_nerf()
+    empty = MapPrediction('s/001', MapElements.empty(20, 3, True),
+                          np.zeros((0, 16), np.float32))
+    rays = height_scene(labelled=5, background=5)
+    origins, directions, _ = tensors(rays)
+    points = nerf.neural_points([wrong_height_prediction(), empty])
+    out = nerf.render_chunked(origins, directions,
+                              torch.ones(len(rays), dtype=torch.long),
+                              points)
+    assert not out.hit.any() and (out.opacity == 0).all()
+    assert (out.semantics == 0).all()
+
+
+def train(nerf, rays, prediction, steps, lr=3e-3):
+    origins, directions, frames = tensors(rays)
+    classes = torch.as_tensor(rays.classes)
+    instances = torch.as_tensor(rays.instances)
+    images = torch.as_tensor(rays.cameras)
+    optimizer = torch.optim.AdamW(nerf.parameters(), lr=lr)
+    for _ in range(steps):
+        out = nerf.render(origins, directions, frames,
+                          nerf.neural_points([prediction]))
+        loss = sum(nerf.loss(out, classes, instances, images).values())
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+    return out
+
+
+def labelled_heights(nerf, rays, prediction):
+    origins, directions, frames = tensors(rays)
+    out = nerf.render_chunked(origins, directions, frames,
+                              nerf.neural_points([prediction]))
+    labelled = (rays.classes == 0) & out.hit.numpy()
+    points = (rays.origins + out.max_density_depth.numpy()[:, None] *
+              rays.directions)
+    return points[labelled, 2]
+
+
+@pytest.mark.parametrize('height', [0.5, 1.0])
+def test_recovers_a_known_height_from_multi_view_labels(height):
+    # a line `height` m above the ground, seen from four frames' cameras;
+    # the prediction that conditions the field lies on the ground
+    torch.manual_seed(0)
+    nerf = small_nerf(radius=1.5)
+    rays = height_scene(height=height)
+    prediction = wrong_height_prediction()
+    train(nerf, rays, prediction, steps=120)
+    heights = labelled_heights(nerf, rays, prediction)
+    assert len(heights) > 0.9 * (rays.classes == 0).sum()
+    assert abs(np.median(heights) - height) < 0.1
+    assert np.mean(np.abs(heights - height) < 0.2) > 0.8

@@ -1,0 +1,118 @@
+"""tools/make_labels.py nerf: one self-training round on a small world
+whose gt/ folder is deleted (the weak-supervision firewall), its
+provenance, progress bars, and resuming stage by stage."""
+import json
+import os
+import os.path as osp
+import shutil
+import subprocess
+import sys
+
+import pytest
+import torch
+from mmengine.config import Config
+
+from projects.maprf.datasets import SyntheticMapDataset
+from projects.maprf.registry import MODELS
+from projects.maprf.structures import load_map_json
+
+CONFIG = 'configs/mapqr/mapqr_tiny_synthetic_ipm.py'
+
+
+@pytest.fixture(scope='module')
+def blind(tmp_path_factory, repo_root):
+    """A one-scene hilly world without its GT, and map-model weights (the
+    tiny model's initialisation: what is tested is the round, not the
+    model's quality)."""
+    base = tmp_path_factory.mktemp('nerf_round')
+    root = str(base / 'world')
+    SyntheticMapDataset(root, 'train', dict(frames=20),
+                        dict(train=1, val=1))
+    shutil.rmtree(osp.join(root, 'gt'))
+    torch.manual_seed(0)
+    model = MODELS.build(Config.fromfile(osp.join(repo_root,
+                                                  CONFIG)).model)
+    checkpoint = str(base / 'round0.pth')
+    torch.save(dict(state_dict=model.state_dict(), meta={}), checkpoint)
+    return root, checkpoint
+
+
+def run(repo_root, root, checkpoint, out, *extra):
+    options = [
+        f'train_dataloader.dataset.data_root={root}',
+        'train_dataloader.dataset.world.frames=20',
+        'train_dataloader.dataset.scenes.train=1',
+        'train_dataloader.dataset.scenes.val=1',
+        'self_training.rays.labelled=128',
+        'self_training.rays.background=128',
+        'self_training.nerf_train.batch_frames=4',
+        'self_training.labeler.max_rays=256',
+        f'train_dataloader.dataset.label_file={root}/labels/ipm.json',
+    ]
+    if '--matcher' not in extra:  # the default MapToRayMatcher's gates
+        options += ['self_training.matcher.min_score=0.0',
+                    'self_training.matcher.max_geometric_cost=100.0']
+    return subprocess.run(
+        [sys.executable, f'{repo_root}/tools/make_labels.py', 'nerf',
+         '--config', f'{repo_root}/{CONFIG}', '--checkpoint', checkpoint,
+         '--out', out, *extra, '--cfg-options', *options],
+        capture_output=True, text=True, cwd=repo_root)
+
+
+def report_of(proc):
+    return json.loads(proc.stdout.splitlines()[-2])
+
+
+def test_round_without_gt_and_resuming(repo_root, blind, tmp_path):
+    root, checkpoint = blind
+    out = str(tmp_path / 'labels' / 'nerf_round1.json')
+    proc = run(repo_root, root, checkpoint, out)
+    assert proc.returncode == 0, proc.stderr
+    for bar in ('predict', 'match', 'training rays', 'train MC-NeRF',
+                'NeRF pseudo labels'):
+        assert bar in proc.stderr
+    report = report_of(proc)
+    assert set(report['stages']) == {'predict', 'match', 'rays', 'nerf',
+                                     'label'}
+    assert report['stages']['predict']['frames'] == 20
+    assert report['stages']['match']['kept'] > 0
+    assert report['stages']['nerf']['steps'] == 5  # 20 frames, 4 a step
+    labels = load_map_json(out)
+    assert len(labels.samples) == 20 and labels.dims == 3
+    meta = labels.meta
+    assert meta['label_set'] == 'nerf' and meta['round'] == 1
+    assert meta['generator']['generator'] == 'NeRFLabeler'
+    assert meta['generator']['matcher']['matcher'] == 'MapToRayMatcher'
+    assert meta['generator']['map_checkpoint'] == checkpoint
+    assert meta['generator']['rays']['aux_offsets'] == [-2.0, 2.0]
+    assert meta['source']['generator'] == 'maprf-synthetic-2'
+    stages = sorted(os.listdir(out + '.round'))
+    assert {'predictions.json', 'predictions.features.npz', 'matches.json',
+            'rays.npz', 'nerf.pth', 'report.json'} <= set(stages)
+
+    # the same command again: every stage reused
+    again = run(repo_root, root, checkpoint, out)
+    assert again.returncode == 0, again.stderr
+    assert report_of(again)['stages'] == {}
+    # another matcher: the predictions are reused, the rest is made again
+    other = run(repo_root, root, checkpoint, out, '--matcher',
+                'ConfidenceNMSMatcher', '--aux-offsets')
+    assert other.returncode == 0, other.stderr
+    assert set(report_of(other)['stages']) == {'match', 'rays', 'nerf',
+                                               'label'}
+    meta = load_map_json(out).meta['generator']
+    assert meta['matcher']['matcher'] == 'ConfidenceNMSMatcher'
+    assert meta['rays']['aux_offsets'] == []
+
+
+def test_errors(repo_root, blind, tmp_path):
+    root, checkpoint = blind
+    proc = run(repo_root, root, str(tmp_path / 'missing.pth'),
+               str(tmp_path / 'x.json'))
+    assert proc.returncode != 0 and 'missing.pth' in proc.stderr
+    proc = run(repo_root, root, checkpoint, str(tmp_path / 'x.json'),
+               '--matcher', 'HierarchicalMatcher')
+    # the hierarchical matcher needs the previous label set, which this
+    # data root does not have yet
+    assert proc.returncode != 0
+    assert 'labels/ipm.json' in proc.stderr
