@@ -54,13 +54,14 @@ def test_args_sections_match_signatures():
     for name, func, doc in callables():
         if not doc or 'Args:' not in doc:
             continue
-        documented = documented_args(doc)
-        params = [
-            p.name for p in inspect.signature(func).parameters.values()
-            if p.name not in ('self', 'cls')
-            and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
-            and p.name != 'init_cfg'
-        ]
+        parameters = inspect.signature(func).parameters.values()
+        # *args, **kwargs and mmengine's init_cfg may be documented or not
+        optional = {p.name for p in parameters
+                    if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
+        optional.add('init_cfg')
+        documented = [a for a in documented_args(doc) if a not in optional]
+        params = [p.name for p in parameters
+                  if p.name not in ('self', 'cls') and p.name not in optional]
         checked += 1
         if sorted(documented) != sorted(params):
             problems.append(f'{name}: documents {documented}, takes {params}')

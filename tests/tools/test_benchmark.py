@@ -37,3 +37,21 @@ def test_infer_benchmark(repo_root):
     assert figures['latency_seconds_per_frame'] > 0
     assert figures['batch4_seconds_per_frame'] > 0
     assert figures['parameters'] > 1e6
+
+
+
+def _figures(repo_root, *args):
+    """The one JSON line a benchmark prints."""
+    proc = subprocess.run(
+        [sys.executable, f'{repo_root}/tools/benchmark.py', *args],
+        capture_output=True, text=True, check=True)
+    return json.loads(proc.stdout)
+
+
+def test_world_benchmark(repo_root):
+    figures = _figures(repo_root, 'world', '--frames', '2')
+    assert figures['benchmark'] == 'world' and figures['frames'] == 8
+    assert figures['boundary_lift_median_m'] > 0
+    assert set(figures['elements_per_frame']) == {'divider', 'ped_crossing',
+                                                  'boundary'}
+    assert 0 <= figures['ring_split_frame_fraction'] <= 1
