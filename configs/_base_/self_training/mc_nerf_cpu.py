@@ -1,17 +1,20 @@
 # One round of self-training at CPU size (tools/make_labels.py nerf; the
 # self-training hook reads the same section): Map-to-Ray Matching, the
-# MC-NeRF with 4 frequency bands, trained one epoch over the training split
-# on 512 labelled and 512 background rays per frame (its own and its
-# +-2 s frames'), pseudo labels from 2048 evenly spaced labelled rays per
-# frame. Sized for a round of the default world in about 10 minutes on 2
-# cores; the measurements are in docs/self_training.md.
+# MC-NeRF with 4 frequency bands and the density prior (0.5 m), trained one
+# epoch over the training split on 512 labelled and 512 background rays per
+# frame (its own and its +-2 s frames'), pseudo labels from 2048 evenly
+# spaced labelled rays per frame. A round of the default world took 16
+# minutes on 2 cores (aim 10); the measurements are in docs/benchmarks.md
+# ("Self-training: one round").
 self_training = dict(
     matcher=dict(type='MapToRayMatcher'),
     rays=dict(aux_offsets=[-2.0, 2.0], labelled=512, background=512),
     nerf=dict(
         type='MCNeRF',
         encoding=dict(bands=4, min_wavelength=0.5, max_wavelength=20.0),
-        radius=2.0, num_neighbours=8, near=0.3, far=35.0, step=0.3),
+        radius=2.0, num_neighbours=8, near=0.3, far=35.0, step=0.3,
+        prior_width=0.5),
     nerf_train=dict(epochs=1.0, batch_frames=8, lr=3e-3),
-    labeler=dict(type='NeRFLabeler', max_rays=2048, fallback='drop'),
+    labeler=dict(type='NeRFLabeler', max_rays=2048, min_density=0.1,
+                 fallback='drop'),
     predict=dict(batch_size=4))

@@ -76,7 +76,7 @@ class NeRFLabeler(BaseLabelGenerator):
                  matches: Optional[Dict[str, InstanceMatches]] = None,
                  max_rays: Optional[int] = None,
                  select: str = 'density',
-                 min_density: float = 0.5,
+                 min_density: float = 0.1,
                  fallback: str = 'drop',
                  ipm: Optional[dict] = None,
                  pc_range: Sequence[float] = (-30.0, -15.0, -5.0, 30.0, 15.0,

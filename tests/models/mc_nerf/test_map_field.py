@@ -45,3 +45,12 @@ def test_idw_weights():
     weights = idw_weights(torch.tensor([1.0, 4.0, 9.0]),
                           torch.tensor([0, 0, 1]), 2)
     torch.testing.assert_close(weights, torch.tensor([0.8, 0.2, 1.0]))
+
+
+def test_point_offsets_are_bounded():
+    field = MapField(instance_dims=16, num_points=20, max_offset=0.5)
+    torch.nn.init.normal_(field.f1[-1].weight, std=100.0)
+    points = torch.randn(3, 20, 3)
+    positions, _ = field.neural_points(points, torch.randn(3, 16))
+    moved = (positions - points).abs()
+    assert moved.max() <= 0.5 + 1e-6 and moved.max() > 0.4

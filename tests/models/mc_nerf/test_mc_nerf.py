@@ -98,3 +98,18 @@ def test_recovers_a_known_height_from_multi_view_labels(height):
     assert len(heights) > 0.9 * (rays.classes == 0).sum()
     assert abs(np.median(heights) - height) < 0.1
     assert np.mean(np.abs(heights - height) < 0.2) > 0.8
+
+
+def test_density_prior_peaks_where_the_ray_meets_the_prediction():
+    # untrained, with the prior: each labelled ray's densest sample is
+    # where it passes closest to the (ground) prediction; without it the
+    # density is flat and its maximum anywhere in the chord
+    torch.manual_seed(0)
+    rays = height_scene(height=0.0, labelled=40, background=0)
+    prediction = wrong_height_prediction()
+    with_prior = small_nerf(radius=1.5, prior_width=0.3)
+    heights = labelled_heights(with_prior, rays, prediction)
+    assert len(heights) == len(rays)
+    assert np.abs(heights).max() < 0.15
+    with pytest.raises(ValueError, match='prior_width'):
+        small_nerf(prior_width=0.0)

@@ -1,7 +1,7 @@
 """MapField: the MC-NeRF's sub-MLPs F1..F7 (paper, Eq. 3-7), three-layer
 ReLU MLPs on 64-d features with a frequency encoding of positions and
 offsets."""
-from typing import Tuple
+from typing import Optional, Tuple
 
 import torch
 import torch.nn.functional as F
@@ -29,7 +29,9 @@ class MapField(nn.Module):
     """F1..F7 of the MC-NeRF.
 
     - F1: instance feature -> offsets of the element's P points (zero at
-      initialisation: neural points start on the prediction);
+      initialisation: neural points start on the prediction), each
+      coordinate bounded to ``max_offset`` (``max_offset * tanh(F1 /
+      max_offset)``: the points stay near the conditioning map);
     - F2: (instance feature, encoded point) -> point feature f_i;
     - F3: (f_i, encoded offset x - p_i) -> f_{i,x}; its first layer is
       split so the f_i part is computed once per neural point
@@ -47,6 +49,8 @@ class MapField(nn.Module):
         embed_dims (int): instance embedding channels.
         encoding (dict): :class:`FrequencyEncoding` arguments.
         density_shift (float): density = softplus(F5 - shift), 1/m.
+        max_offset (float): the largest offset F1 gives a point along each
+            axis, metres.
     """
 
     def __init__(self,
@@ -57,8 +61,12 @@ class MapField(nn.Module):
                  num_classes: int = 3,
                  embed_dims: int = 8,
                  encoding: dict = None,
-                 density_shift: float = 1.0):
+                 density_shift: float = 1.0,
+                 max_offset: float = 1.0):
         super().__init__()
+        if max_offset <= 0:
+            raise ValueError(f'max_offset must be > 0, got {max_offset}')
+        self.max_offset = max_offset
         self.encode = FrequencyEncoding(**(encoding or {}))
         enc = self.encode.out_dims(3)
         self.num_points = num_points
@@ -88,7 +96,8 @@ class MapField(nn.Module):
             tuple: positions p_i (N, P, 3), metres, and features f_i
             (N, P, feature_dims).
         """
-        offsets = self.f1(features).view(points.shape)
+        offsets = self.max_offset * torch.tanh(
+            self.f1(features).view(points.shape) / self.max_offset)
         positions = points + offsets
         expanded = features[:, None].expand(-1, points.shape[1], -1)
         return positions, self.f2(torch.cat(
@@ -153,10 +162,15 @@ class MapField(nn.Module):
         shapes += [(pairs, m.in_features, m.out_features) for m in rest]
         return shapes
 
-    def heads(self, sample_features: torch.Tensor):
+    def heads(self, sample_features: torch.Tensor,
+              density_offset: Optional[torch.Tensor] = None):
         """Eq. 7: density (S,) 1/m, semantic logits (S, classes) and
-        instance embeddings (S, embed_dims) of f_x (S, feature_dims)."""
-        density = F.softplus(self.f5(sample_features)[:, 0] -
-                             self.density_shift)
+        instance embeddings (S, embed_dims) of f_x (S, feature_dims);
+        ``density_offset`` (S,), if given, is added to F5's output before
+        the softplus (the MC-NeRF's density prior)."""
+        raw = self.f5(sample_features)[:, 0] - self.density_shift
+        if density_offset is not None:
+            raw = raw + density_offset
+        density = F.softplus(raw)
         return (density, self.f6(sample_features),
                 self.f7(sample_features))

@@ -12,7 +12,8 @@ from ...structures import MAP_CLASSES, MapPrediction, RayRenderings
 from .map_field import MapField
 from .nerf_losses import discriminative_loss, rendered_focal_loss
 from .neural_points import NeuralPoints, make_neural_points
-from .point_aggregation import aggregate_neighbours
+from .point_aggregation import (aggregate_neighbours,
+                                polyline_square_distances)
 from .ray_sampler import sample_near_points
 from .renderers import ray_argmax_depth, render_values, render_weights
 
@@ -30,9 +31,19 @@ class MCNeRF(BaseModule):
     sample aggregates its ``num_neighbours`` nearest neural points (F3,
     inverse squared distance weights, F4) and predicts density, semantic
     logits and an instance embedding (F5..F7, :class:`MapField`), which
-    are volume-rendered. Semantics render as class probabilities
-    ``sum_j w_j sigmoid(s_j)`` (there is no colour: a ray through empty
-    space renders no class).
+    are volume-rendered.
+
+    Density prior (``prior_width`` w, not in the paper): F5's output is
+    lowered by ``d^2 / (2 w^2)``, d the sample's distance to the nearest
+    neural polyline (:func:`polyline_square_distances`), so an untrained
+    field's densest sample on a ray is where the ray passes closest to the
+    conditioning map, and the training moves the polylines (F1) and
+    reshapes the density (F5) from there. Without it (``None``) the
+    density is flat at initialisation and the labels alone must localise
+    it along each ray (docs/self_training.md has both measured).
+
+    Semantics render as class probabilities ``sum_j w_j sigmoid(s_j)``
+    (there is no colour: a ray through empty space renders no class).
 
     Args:
         instance_dims (int): C of the map model's instance features.
@@ -43,6 +54,10 @@ class MCNeRF(BaseModule):
         embed_dims (int): instance embedding channels.
         encoding (dict, optional): :class:`FrequencyEncoding` arguments.
         density_shift (float): density = softplus(F5 - shift).
+        prior_width (float, optional): w of the density prior, metres
+            (None: no prior).
+        max_offset (float): the largest move F1 gives a neural point along
+            each axis, metres.
         num_neighbours (int): K.
         radius (float): the neighbourhood of a neural point, metres.
         near (float): first sample depth, metres.
@@ -67,6 +82,8 @@ class MCNeRF(BaseModule):
                  embed_dims: int = 8,
                  encoding: Optional[dict] = None,
                  density_shift: float = 1.0,
+                 prior_width: Optional[float] = None,
+                 max_offset: float = 1.0,
                  num_neighbours: int = 8,
                  radius: float = 2.0,
                  near: float = 0.3,
@@ -82,7 +99,11 @@ class MCNeRF(BaseModule):
         super().__init__(init_cfg)
         self.field = MapField(instance_dims, num_points, feature_dims,
                               hidden_dims, num_classes, embed_dims,
-                              encoding, density_shift)
+                              encoding, density_shift, max_offset)
+        if prior_width is not None and prior_width <= 0:
+            raise ValueError(f'prior_width must be > 0 or None, got '
+                             f'{prior_width}')
+        self.prior_width = prior_width
         self.num_classes = num_classes
         self.num_neighbours = num_neighbours
         self.radius = radius
@@ -129,7 +150,11 @@ class MCNeRF(BaseModule):
         field = self.field
         features = field.sample_features(
             aggregate_neighbours(field, samples, points), samples.positions)
-        density, logits, embeddings = field.heads(features)
+        offset = None
+        if self.prior_width is not None:
+            offset = -polyline_square_distances(samples, points) / (
+                2 * self.prior_width**2)
+        density, logits, embeddings = field.heads(features, offset)
         weights, opacity = render_weights(density, samples.rays,
                                           samples.num_rays, self.step)
         max_density, density_depth = ray_argmax_depth(

@@ -1,12 +1,13 @@
 """Aggregating neural points at samples (paper, Eq. 4-5): F3 on every
-(sample, neighbour) pair, inverse-squared-distance weights."""
+(sample, neighbour) pair, inverse-squared-distance weights; and each
+sample's distance to the neural polylines (the density prior)."""
 import torch
 
 from .map_field import MapField
 from .neural_points import NeuralPoints
 from .ray_sampler import RaySamples
 
-__all__ = ['aggregate_neighbours', 'idw_weights']
+__all__ = ['aggregate_neighbours', 'idw_weights', 'polyline_square_distances']
 
 
 def idw_weights(square_distances: torch.Tensor, segments: torch.Tensor,
@@ -52,3 +53,48 @@ def aggregate_neighbours(field: MapField, samples: RaySamples,
         field.point_part(points.features)[point], offsets)
     out = pair_features.new_zeros(len(samples), pair_features.shape[1])
     return out.index_add_(0, sample, weights[:, None] * pair_features)
+
+
+def polyline_square_distances(samples: RaySamples,
+                              points: NeuralPoints) -> torch.Tensor:
+    """The squared distance of every sample to the nearest neural polyline
+    segment that touches one of its neighbours.
+
+    An element's neural points, in order, are the vertices of a polyline:
+    a neighbour p_i spans the segments (p_{i-1}, p_i) and (p_i, p_{i+1})
+    of its own element; a sample's distance is the smallest over the
+    segments of its neighbours (to the point itself where it has no
+    segment). Differentiable in the positions (gradients reach F1).
+
+    Args:
+        samples (RaySamples): samples and their neighbours.
+        points (NeuralPoints): the batch's neural points.
+
+    Returns:
+        Tensor: (S,) squared distances, m^2.
+    """
+    neighbours = samples.neighbours
+    if not neighbours.numel():
+        return samples.positions.new_zeros(len(samples))
+    valid = neighbours >= 0
+    count = len(points)
+    here = neighbours.clamp_min(0)
+    x = samples.positions[:, None]
+    best = torch.full(neighbours.shape, float('inf'),
+                      dtype=samples.positions.dtype,
+                      device=samples.positions.device)
+    for step in (-1, 1):
+        other = (here + step).clamp(0, max(count - 1, 0))
+        same = (valid & (other != here) &
+                (points.elements[other] == points.elements[here]) &
+                (points.frames[other] == points.frames[here]))
+        a = points.positions[here]
+        u = torch.where(same[..., None], points.positions[other] - a,
+                        torch.zeros_like(a))
+        t = (((x - a) * u).sum(-1) /
+             (u * u).sum(-1).clamp_min(1e-9)).clamp(0, 1)
+        gap = x - a - t[..., None] * u
+        square = (gap * gap).sum(-1)
+        best = torch.minimum(best, torch.where(
+            valid, square, torch.full_like(square, float('inf'))))
+    return best.min(1).values
