@@ -5,7 +5,8 @@ import os.path as osp
 import pytest
 from mmengine.config import Config
 
-from projects.maprf.registry import DATASETS, METRICS, MODELS
+from projects.maprf.registry import (DATASETS, HOOKS, LABEL_GENERATORS,
+                                     MATCHERS, METRICS, MODELS)
 
 
 @pytest.mark.parametrize('path', sorted(
@@ -28,3 +29,42 @@ def test_synthetic_splits():
     assert cfg.train_dataloader.dataset.split == 'train'
     assert cfg.val_dataloader.dataset.split == 'val'
     assert cfg.val_dataloader.dataset.world == cfg.world
+
+
+CONFIGS = osp.join(osp.dirname(__file__), '..', 'configs')
+MAPRF = sorted(glob.glob(osp.join(CONFIGS, 'maprf_*.py')) + glob.glob(
+    osp.join(CONFIGS, 'maprf', 'ablations', '*.py')))
+
+
+def _flat(d, prefix=''):
+    out = {}
+    for key, value in d.items():
+        if isinstance(value, dict):
+            out.update(_flat(value, f'{prefix}{key}.'))
+        else:
+            out[f'{prefix}{key}'] = value
+    return out
+
+
+@pytest.mark.parametrize('path', MAPRF, ids=osp.basename)
+def test_maprf_configs_name_their_rounds(path):
+    cfg = Config.fromfile(path)
+    hook = HOOKS.build(cfg.custom_hooks[0])
+    assert type(hook).__name__ == 'SelfTrainingHook'
+    assert cfg.train_cfg.max_epochs == hook.last_epoch(hook.rounds)
+    spec = cfg.self_training
+    assert MATCHERS.get(spec.matcher['type']) is not None
+    assert LABEL_GENERATORS.get(spec.labeler['type']) is not None
+    assert MODELS.get(spec.nerf['type']) is not None
+
+
+@pytest.mark.parametrize('path', sorted(glob.glob(
+    osp.join(CONFIGS, 'maprf', 'ablations', '*.py'))), ids=osp.basename)
+def test_an_ablation_changes_one_field_of_its_base(path):
+    base = _flat(Config.fromfile(osp.join(CONFIGS, 'maprf_synthetic.py'))
+                 .self_training.to_dict())
+    ablation = _flat(Config.fromfile(path).self_training.to_dict())
+    changed = {k for k in base.keys() | ablation.keys()
+               if base.get(k) != ablation.get(k)}
+    sections = {k.split('.')[0] for k in changed}
+    assert len(sections) == 1, changed  # one component, whole or a field

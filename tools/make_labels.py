@@ -32,8 +32,10 @@ come from MAP_CONFIG's ``self_training`` section, or, where it has none,
 from ``--self-training`` (default
 ``configs/_base_/self_training/mc_nerf_cpu.py``); ``--cfg-options`` applies
 last. Each stage's output is kept in ``LABELS.json.round/`` and reused by a
-run with the same settings; the 3D GT is never read. See
-docs/self_training.md.
+run with the same settings; the 3D GT is never read. Started as several
+processes at once (``RANK`` / ``WORLD_SIZE``, e.g. by torchrun, or Slurm's
+variables), rank 0 runs the first stages and every process labels its share
+of the scenes. See docs/self_training.md.
 """
 import argparse
 import glob
@@ -48,6 +50,7 @@ from projects.maprf.datasets import BaseMapDataset
 from projects.maprf.engine import SelfTrainingRound
 from projects.maprf.label_generators import write_label_set
 from projects.maprf.registry import LABEL_GENERATORS
+from projects.maprf.utils import process_rank
 
 SELF_TRAINING = osp.normpath(osp.join(
     osp.dirname(osp.abspath(__file__)), '..', 'configs', '_base_',
@@ -125,9 +128,10 @@ def main_nerf(args):
     try:
         cfg = round_config(args)
         init_default_scope(cfg.get('default_scope', 'maprf'))
+        rank, world_size = process_rank()
         report = SelfTrainingRound(cfg, args.checkpoint, args.out,
                                    args.round, args.device,
-                                   not args.quiet).run()
+                                   not args.quiet, rank, world_size).run()
     except (TypeError, KeyError, ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     print(json.dumps(report))

@@ -229,7 +229,9 @@ def adapt_cfg_to_device(cfg):
     """Makes a distributed config run on CPU processes when there is no
     CUDA: the DDP wrapper gets no device ids and no buffer broadcast in
     forward (mmengine's default passes ``device_ids=[LOCAL_RANK]``, which
-    DDP rejects for CPU modules). A config that sets ``model_wrapper_cfg``
+    DDP rejects for CPU modules), and the config's
+    ``find_unused_parameters`` as mmengine's default wrapper would have
+    it. A config that sets ``model_wrapper_cfg``
     itself, or runs with CUDA or without a launcher, is left as it is.
 
     Args:
@@ -243,7 +245,8 @@ def adapt_cfg_to_device(cfg):
         cfg.model_wrapper_cfg = dict(
             type='MMDistributedDataParallel',
             device_ids=None,
-            forward_sync_buffers=False)
+            forward_sync_buffers=False,
+            find_unused_parameters=cfg.get('find_unused_parameters', False))
     return cfg
 
 

@@ -81,20 +81,29 @@ def _run(repo_root, *args):
     return proc.stdout + proc.stderr
 
 
-def test_the_replay_runs_the_real_path_end_to_end(repo_root, tmp_path):
-    """The replay written as an Argoverse 2 sensor log, converted by
-    create_data.py av2 with its images, labelled by IPM at the recorded
-    ego height and trained on by the tiny MapQR."""
+@pytest.fixture(scope='module')
+def replay_data(repo_root, tmp_path_factory):
+    """The replay written as an Argoverse 2 sensor log and converted by
+    create_data.py av2 with its images (6 frames)."""
     pytest.importorskip('av2')
-    sensor_root = str(tmp_path / 'av2')
+    base = tmp_path_factory.mktemp('av2_replay')
+    sensor_root = str(base / 'av2')
     out = _run(repo_root, 'tools/create_data.py', 'av2-replay', '--log',
                _fixture_log(repo_root), '--out', sensor_root, '--layout',
                'av2', '--image-scale', '0.03')
     assert f'written: {sensor_root}/val/{LOG_ID}' in out
-    data = str(tmp_path / 'data')
+    data = str(base / 'data')
     out = _run(repo_root, 'tools/create_data.py', 'av2', '--root',
                sensor_root, '--out', data, '--max-frames', '6')
     assert 'val: 1 logs, 6 frames (0 discarded' in out
+    return data
+
+
+def test_the_replay_runs_the_real_path_end_to_end(repo_root, replay_data,
+                                                  tmp_path):
+    """The converted replay labelled by IPM at the recorded ego height and
+    trained on by the tiny MapQR."""
+    data = replay_data
     with open(osp.join(data, 'infos', 'val.json')) as f:
         cam = json.load(f)['frames'][0]['cams'][0]
     assert osp.islink(osp.join(data, cam['image']))  # the rendered JPEG
@@ -123,3 +132,46 @@ def test_the_replay_runs_the_real_path_end_to_end(repo_root, tmp_path):
                '--cfg-options', *options)
     assert 'chamfer/3d/mAP' in out
     assert osp.isfile(osp.join(work, 'epoch_1.pth'))
+
+
+def test_maprf_av2_runs_on_the_converted_replay(repo_root, replay_data,
+                                                tmp_path):
+    """configs/maprf_av2.py, with the tiny model, the replay's image size,
+    one epoch a round and one round: IPM labels made on first use, round 0,
+    a self-training round through the real converter's data root."""
+    from mmengine.config import Config
+    data = replay_data
+    cfg = Config.fromfile(osp.join(repo_root, 'configs', 'maprf_av2.py'))
+    tiny = Config.fromfile(osp.join(repo_root, 'tests', 'tools', 'configs',
+                                    'mapqr_tiny_av2_gt.py'))
+    for key in ('model', 'find_unused_parameters', 'train_dataloader',
+                'val_dataloader', 'test_dataloader'):
+        cfg[key] = tiny[key]
+    config = str(tmp_path / 'maprf_av2_tiny.py')
+    cfg.dump(config)
+    work = str(tmp_path / 'work')
+    labels = f'{tmp_path}/ipm_elevation_val.json'
+    out = _run(repo_root, 'tools/train.py', config, '--work-dir', work,
+               '--cfg-options', f'train_dataloader.dataset.data_root={data}',
+               'train_dataloader.dataset.split=val',
+               f'train_dataloader.dataset.label_file={labels}',
+               f'val_dataloader.dataset.data_root={data}',
+               f'val_evaluator.gt_file={data}/gt/val.json',
+               'model.bev_encoder.bev_size=(10,20)',
+               'custom_hooks.0.rounds=1', 'custom_hooks.0.first_epochs=1',
+               'train_cfg.max_epochs=2', 'train_cfg.val_interval=1',
+               'self_training.rays.labelled=64',
+               'self_training.rays.background=64',
+               'self_training.nerf_train.batch_frames=2',
+               'self_training.nerf_train.epochs=1.0',
+               'self_training.nerf.encoding.bands=2',
+               'self_training.labeler.max_rays=128',
+               'self_training.matcher.min_score=0.0',
+               'self_training.matcher.max_geometric_cost=100.0')
+    assert 'Making the label set' in out
+    with open(osp.join(work, 'self_training', 'report.json')) as f:
+        rounds = json.load(f)['rounds']
+    assert [r['round'] for r in rounds] == [0, 1]
+    assert all('3d' in r['val'] for r in rounds)
+    pseudo = load_map_json(osp.join(work, rounds[1]['label_set']))
+    assert pseudo.meta['label_set'] == 'nerf' and len(pseudo.samples) == 6

@@ -37,7 +37,7 @@ def blind(tmp_path_factory, repo_root):
     return root, checkpoint
 
 
-def run(repo_root, root, checkpoint, out, *extra):
+def run(repo_root, root, checkpoint, out, *extra, config=CONFIG):
     options = [
         f'train_dataloader.dataset.data_root={root}',
         'train_dataloader.dataset.world.frames=20',
@@ -49,12 +49,15 @@ def run(repo_root, root, checkpoint, out, *extra):
         'self_training.labeler.max_rays=256',
         f'train_dataloader.dataset.label_file={root}/labels/ipm.json',
     ]
+    if config.endswith('maprf_no_nerf.py'):  # no field to configure
+        options = [o for o in options if 'rays' not in o
+                   and 'nerf_train' not in o]
     if '--matcher' not in extra:  # the default MapToRayMatcher's gates
         options += ['self_training.matcher.min_score=0.0',
                     'self_training.matcher.max_geometric_cost=100.0']
     return subprocess.run(
         [sys.executable, f'{repo_root}/tools/make_labels.py', 'nerf',
-         '--config', f'{repo_root}/{CONFIG}', '--checkpoint', checkpoint,
+         '--config', f'{repo_root}/{config}', '--checkpoint', checkpoint,
          '--out', out, *extra, '--cfg-options', *options],
         capture_output=True, text=True, cwd=repo_root)
 
@@ -116,3 +119,22 @@ def test_errors(repo_root, blind, tmp_path):
     # data root does not have yet
     assert proc.returncode != 0
     assert 'labels/ipm.json' in proc.stderr
+
+
+def test_a_round_without_the_field(repo_root, blind, tmp_path):
+    """Self-training without the MC-NeRF (Table III): the kept predictions
+    are the labels; no rays are drawn and no field is trained."""
+    root, checkpoint = blind
+    out = str(tmp_path / 'predictions_round1.json')
+    proc = run(repo_root, root, checkpoint, out,
+               config='configs/maprf/ablations/maprf_no_nerf.py')
+    assert proc.returncode == 0, proc.stderr
+    report = report_of(proc)
+    assert set(report['stages']) == {'predict', 'match', 'label'}
+    assert 'train MC-NeRF' not in proc.stderr
+    labels = load_map_json(out)
+    assert labels.meta['label_set'] == 'predictions'
+    assert labels.meta['generator']['generator'] == 'PredictionLabeler'
+    assert sum(len(s.labels) for s in labels.samples.values()) == \
+        report['stages']['match']['kept'] == report['stages']['label']['kept']
+    assert not osp.exists(osp.join(out + '.round', 'nerf.pth'))

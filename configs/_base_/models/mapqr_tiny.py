@@ -20,3 +20,6 @@ model = dict(
         decoder=dict(num_layers=3, num_heads=4, ffn_dims=2 * embed_dims)),
     bev_seg_head=dict(in_channels=embed_dims, thickness=1),
     pv_seg_head=None)
+# only the stride-4 FPN level feeds the BEV encoder: the other levels get
+# no gradient, which DDP must be told
+find_unused_parameters = True

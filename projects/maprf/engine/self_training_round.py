@@ -1,6 +1,7 @@
 """One round of self-training outside the runner (paper, Algorithm 1, the
 body of the loop): predict the training split with the frozen map model,
-match, train the MC-NeRF, write the pseudo labels.
+match, train the MC-NeRF, write the pseudo labels (a labeler without a
+field, :class:`PredictionLabeler`, skips the rays and the MC-NeRF).
 
 The round's components come from the config's ``self_training`` section
 (``configs/_base_/self_training/``)::
@@ -15,22 +16,31 @@ The round's components come from the config's ``self_training`` section
 
 Each stage writes its output atomically into ``OUT.round/`` with a record
 of its settings (:class:`StageFolder`), and a round started again reuses
-every stage whose settings are unchanged. No stage reads a 3D map: the map
+every stage whose settings are unchanged. The processes of a distributed
+run share a round without a barrier: every rank predicts and labels its
+share of the scenes (rank 0 gathers them; :func:`write_label_set`), rank 0
+matches, draws the rays and trains the MC-NeRF while the others poll for
+the stage records. No stage reads a 3D map: the map
 model sees images, the matcher and the field 2D labels, calibration and
 poses (and the previous label set, for the hierarchical matcher).
 """
 import copy
 import hashlib
+import json
+import os
 import os.path as osp
 import time
+
+import torch
 from mmengine.config import Config
 from mmengine.runner import load_checkpoint
+from torch.utils.data import Subset
 
 from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS, MATCHERS, MODELS
-from ..structures import (data_identity, dump_predictions, load_map_json,
-                          load_predictions)
-from ..utils import dump_json_atomic
+from ..structures import (data_identity, dump_predictions, features_file,
+                          load_map_json, load_predictions)
+from ..utils import dump_json_atomic, wait_until
 from .round_stages import (StageFolder, dump_matches, dump_ray_pools,
                            load_matches, load_nerf, load_ray_pools,
                            make_ray_pools, match_split, predict_split,
@@ -72,6 +82,16 @@ def load_round(folder: str, device: str = 'cpu'):
             load_matches(stages.path('matches.json')))
 
 
+def _jsonable(data):
+    """``data`` as it reads back from JSON (tuples become lists)."""
+    return json.loads(json.dumps(data))
+
+
+def load_map_json_meta(path: str) -> dict:
+    """The ``meta`` of a map JSON file, {} where there is none yet."""
+    return load_map_json(path).meta if osp.isfile(path) else {}
+
+
 def _plain(cfg) -> dict:
     """A config section as plain, JSON-ready data."""
     return Config(dict(section=cfg)).to_dict()['section'] if cfg else {}
@@ -90,11 +110,13 @@ class SelfTrainingRound:
         round_index (int): the round's number, for provenance.
         device (str): where the map model and the field run.
         progress (bool): show progress bars.
+        rank (int): this process's rank in a distributed run.
+        world_size (int): the run's number of processes.
     """
 
     def __init__(self, cfg: Config, checkpoint: str, out: str,
                  round_index: int = 1, device: str = 'cpu',
-                 progress: bool = True):
+                 progress: bool = True, rank: int = 0, world_size: int = 1):
         if 'self_training' not in cfg:
             raise ValueError('the config has no self_training section '
                              '(configs/_base_/self_training/)')
@@ -104,7 +126,8 @@ class SelfTrainingRound:
         self.out = out
         self.round_index = round_index
         self.device = device
-        self.progress = progress
+        self.progress = progress and rank == 0
+        self.rank, self.world_size = rank, world_size
         self.stages = StageFolder(out + '.round')
         self.report = dict(round=round_index, stages={})
         self.frames = self._dataset(pipeline=[], load_images=False,
@@ -118,40 +141,87 @@ class SelfTrainingRound:
         return DATASETS.build(dict(base, label_file=None, label_expect=None,
                                    **overrides))
 
+    def _todo(self, stage: str, settings: dict) -> bool:
+        """Whether this process runs a stage now: rank 0 where it is not
+        done yet; the other ranks wait for its record and never run it."""
+        if self.rank == 0:
+            return self.stages.done(stage, settings) is None
+        wait_until(lambda: self.stages.done(stage, settings) is not None,
+                   f'stage {stage!r} of {self.stages.root} (rank 0)')
+        return False
+
     def _timed(self, name, report, start):
         report = dict(report, seconds=round(time.perf_counter() - start, 1))
         self.report['stages'][name] = report
         return report
 
+    def _predict_share(self, settings: dict) -> dict:
+        """This rank's predictions: every frame of its share of the scenes
+        (all of them in a single process)."""
+        model = MODELS.build(copy.deepcopy(self.cfg.model))
+        load_checkpoint(model, self.checkpoint, map_location='cpu',
+                        logger='silent')
+        model.to(self.device)
+        # the test pipeline (images only), else the training one
+        loader = self.cfg.get('test_dataloader') or self.cfg.train_dataloader
+        images = self._dataset(
+            pipeline=copy.deepcopy(loader.dataset.pipeline),
+            load_labels2d=False, test_mode=True)
+        if self.world_size > 1:
+            scenes = list(dict.fromkeys(
+                info['scene'] for info in images.data_list))
+            mine = set(scenes[self.rank::self.world_size])
+            images = Subset(images, [i for i, info in enumerate(
+                images.data_list) if info['scene'] in mine])
+        return predict_split(model, images, self.spec.get(
+            'predict', {}).get('batch_size', 4), self.progress)
+
     def predict(self) -> dict:
         """Stage 1: the map model's predictions of the training split, with
-        instance features (``predictions.json`` + ``.features.npz``)."""
+        instance features (``predictions.json`` + ``.features.npz``). In a
+        distributed run every rank predicts its share of the scenes into
+        ``predictions.rank<k>.json`` and rank 0 gathers them."""
         settings = dict(checkpoint=osp.abspath(self.checkpoint),
                         checkpoint_digest=file_digest(self.checkpoint),
                         model=_plain(self.cfg.model), data=self.data)
         file = 'predictions.json'
-        if self.stages.done('predict', settings) is None:
-            start = time.perf_counter()
-            model = MODELS.build(copy.deepcopy(self.cfg.model))
-            load_checkpoint(model, self.checkpoint, map_location='cpu',
-                            logger='silent')
-            model.to(self.device)
-            images = self._dataset(
-                pipeline=copy.deepcopy(
-                    self.cfg.test_dataloader.dataset.pipeline),
-                load_labels2d=False, test_mode=True)
-            predictions = predict_split(
-                model, images, self.spec.get('predict', {}).get(
-                    'batch_size', 4), self.progress)
-            dump_predictions(self.stages.path(file), predictions.values(),
-                             meta=dict(checkpoint=settings['checkpoint']))
-            self.stages.finish('predict', settings,
-                               [file, 'predictions.features.npz'],
-                               self._timed('predict', dict(
-                                   frames=len(predictions),
-                                   elements=sum(len(p.elements) for p in
-                                                predictions.values())),
-                                   start))
+        if self.stages.done('predict', settings) is not None:
+            return settings
+        start = time.perf_counter()
+        shard = dict(settings=settings, world_size=self.world_size)
+        if self.world_size > 1:
+            mine = self.stages.path(f'predictions.rank{self.rank}.json')
+            if load_map_json_meta(mine).get('shard') != _jsonable(shard):
+                dump_predictions(mine, self._predict_share(settings).values(),
+                                 meta=dict(shard=shard))
+            if self.rank != 0:
+                self._todo('predict', settings)  # waits for rank 0
+                return settings
+            files = [self.stages.path(f'predictions.rank{k}.json')
+                     for k in range(self.world_size)]
+            wait_until(lambda: all(load_map_json_meta(f).get('shard')
+                                   == _jsonable(shard) for f in files),
+                       'the other ranks\' predictions')
+            gathered = {}
+            for f in files:
+                gathered.update(load_predictions(f))
+            predictions = {info['token']: gathered[info['token']]
+                           for info in self.frames.data_list}
+        else:
+            predictions = self._predict_share(settings)
+        dump_predictions(self.stages.path(file), predictions.values(),
+                         meta=dict(checkpoint=settings['checkpoint']))
+        self.stages.finish('predict', settings,
+                           [file, 'predictions.features.npz'],
+                           self._timed('predict', dict(
+                               frames=len(predictions),
+                               elements=sum(len(p.elements) for p in
+                                            predictions.values())), start))
+        if self.world_size > 1:  # the shares are in predictions.json now
+            for f in files:
+                for path in (f, features_file(f)):
+                    if osp.isfile(path):
+                        os.remove(path)
         return settings
 
     def match(self, predict: dict) -> dict:
@@ -161,7 +231,7 @@ class SelfTrainingRound:
         settings = dict(predict=predict, matcher=matcher.settings(),
                         label_file=label_file if matcher.needs_labels
                         else None)
-        if self.stages.done('match', settings) is None:
+        if self._todo('match', settings):
             start = time.perf_counter()
             labels = None
             if matcher.needs_labels and label_file:
@@ -189,7 +259,7 @@ class SelfTrainingRound:
                        background=1024, tolerance=0.25, seed=0),
                 **self.spec.get('rays', {})}
         settings = dict(data=self.data, rays=spec)
-        if self.stages.done('rays', settings) is None:
+        if self._todo('rays', settings):
             start = time.perf_counter()
             pools = dict(make_ray_pools(
                 self.frames, spec['aux_offsets'], spec['labelled'],
@@ -202,14 +272,20 @@ class SelfTrainingRound:
         return settings
 
     def _nerf(self):
-        """The untrained field, its instance width from the predictions."""
+        """The untrained field, its instance width from the predictions,
+        initialised from ``nerf_train.seed`` (default 0) without touching
+        the process's random state: a round run again, or resumed in
+        another process, trains the same field."""
         predictions = load_predictions(self.stages.path('predictions.json'))
         dims = next((p.instance_features.shape[1]
                      for p in predictions.values()
                      if p.instance_features is not None), None)
         nerf_cfg = dict(copy.deepcopy(self.spec['nerf']))
         nerf_cfg.setdefault('instance_dims', dims)
-        return MODELS.build(nerf_cfg).to(self.device), nerf_cfg
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(self.spec.get('nerf_train', {}).get('seed', 0))
+            nerf = MODELS.build(nerf_cfg)
+        return nerf.to(self.device), nerf_cfg
 
     def _conditions(self):
         """token -> the frame's kept predictions."""
@@ -223,7 +299,7 @@ class SelfTrainingRound:
         train_cfg = dict(self.spec.get('nerf_train', {}))
         settings = dict(match=match, rays=rays, nerf=nerf_cfg,
                         nerf_train=train_cfg)
-        if self.stages.done('nerf', settings) is None:
+        if self._todo('nerf', settings):
             start = time.perf_counter()
             report = train_nerf(
                 nerf, load_ray_pools(self.stages.path('rays.npz')),
@@ -233,32 +309,53 @@ class SelfTrainingRound:
                                self._timed('nerf', report, start))
         return settings
 
-    def label(self, nerf_settings: dict) -> dict:
+    def _labeler_type(self):
+        """The labeler's class (its ``needs_nerf`` says whether the round
+        trains a field)."""
+        return LABEL_GENERATORS.get(self.spec['labeler']['type'])
+
+    def label(self, before: dict) -> dict:
         """Stage 5: the pseudo labels (the label set ``out``, written scene
-        by scene with :func:`write_label_set`)."""
-        nerf, predictions, matches = load_round(self.stages.root,
-                                                self.device)
+        by scene with :func:`write_label_set`).
+
+        Args:
+            before (dict): the settings of the stage before: the field's
+                (``nerf``), or the matcher's for a labeler without a field.
+        """
+        match = before.get('match', before)
+        predict = match['predict']
         provenance = dict(
-            round=self.round_index,
-            map_checkpoint=nerf_settings['match']['predict']['checkpoint'],
-            map_checkpoint_digest=nerf_settings['match']['predict'][
-                'checkpoint_digest'],
-            matcher=nerf_settings['match']['matcher'],
-            nerf=nerf_settings['nerf'], nerf_train=nerf_settings[
-                'nerf_train'], rays=nerf_settings['rays']['rays'])
+            round=self.round_index, map_checkpoint=predict['checkpoint'],
+            map_checkpoint_digest=predict['checkpoint_digest'],
+            matcher=match['matcher'])
+        if self._labeler_type().needs_nerf:
+            nerf, predictions, matches = load_round(self.stages.root,
+                                                    self.device)
+            provenance.update(nerf=before['nerf'],
+                              nerf_train=before['nerf_train'],
+                              rays=before['rays']['rays'])
+            inputs = dict(nerf=nerf)
+        else:
+            predictions = load_predictions(
+                self.stages.path('predictions.json'))
+            matches = load_matches(self.stages.path('matches.json'))
+            inputs = {}
         labeler = LABEL_GENERATORS.build(
             copy.deepcopy(self.spec['labeler']),
-            default_args=dict(nerf=nerf, predictions=predictions,
+            default_args=dict(inputs, predictions=predictions,
                               matches=matches, provenance=provenance))
-        settings = dict(nerf=nerf_settings, labeler=labeler.settings())
+        settings = dict(nerf=before, labeler=labeler.settings())
         if self.stages.done('label', settings) is None or not osp.isfile(
                 self.out):
             start = time.perf_counter()
             stats = write_label_set(labeler, self.frames, self.out,
                                     self.frames.split,
-                                    progress=self.progress,
+                                    progress=self.progress, rank=self.rank,
+                                    world_size=self.world_size,
                                     extra=dict(round=self.round_index))
-            # the labeler's ray and instance counts, the set's frames
+            if self.rank != 0:
+                return settings
+            # the labeler's counts, the set's frames
             report = {**labeler.stats, 'frames': stats['frames'],
                       'elements': stats['elements']}
             self.stages.finish('label', settings, [],
@@ -275,9 +372,12 @@ class SelfTrainingRound:
         """
         predict = self.predict()
         match = self.match(predict)
-        rays = self.rays()
-        self.label(self.train(match, rays))
-        dump_json_atomic(self.report, self.stages.path('report.json'),
-                         indent=1)
+        if self._labeler_type().needs_nerf:
+            self.label(self.train(match, self.rays()))
+        else:  # labels from the kept predictions themselves
+            self.label(match)
+        if self.rank == 0:
+            dump_json_atomic(self.report, self.stages.path('report.json'),
+                             indent=1)
         return self.report
 

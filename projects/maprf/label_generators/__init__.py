@@ -1,6 +1,6 @@
-"""Label generators: weak 3D labels from 2D labels (IPM) and pseudo labels
-from the MC-NeRF; their common base, the shared polyline fitting, and
-writing label sets."""
+"""Label generators: weak 3D labels from 2D labels (IPM), pseudo labels
+from the MC-NeRF or from the map model's own kept predictions; their
+common base, the shared polyline fitting, and writing label sets."""
 from .base_label_generator import BaseLabelGenerator
 from .elevation_search import ReprojectionConsistency, search_elevations
 from .ground_model import GroundModel
@@ -8,13 +8,14 @@ from .ipm_labeler import IPMLabeler
 from .label_set_writer import (LabelSetWriter, label_set_provenance,
                                write_label_set)
 from .nerf_labeler import NeRFLabeler
+from .prediction_labeler import PredictionLabeler
 from .polyline_fitting import (fit_instances, fit_rectangle, order_open,
                                voxel_centres)
 from .scene_frames import SceneFrames, dataset_scenes
 
 __all__ = [
     'BaseLabelGenerator', 'GroundModel', 'IPMLabeler', 'LabelSetWriter',
-    'NeRFLabeler', 'ReprojectionConsistency', 'SceneFrames',
+    'NeRFLabeler', 'PredictionLabeler', 'ReprojectionConsistency', 'SceneFrames',
     'dataset_scenes', 'fit_instances', 'fit_rectangle',
     'label_set_provenance', 'order_open', 'search_elevations',
     'voxel_centres', 'write_label_set'

@@ -23,6 +23,9 @@ class BaseLabelGenerator(metaclass=ABCMeta):
 
     #: the label sets' name in their provenance (``meta.label_set``)
     label_set: str = ''
+    #: whether a self-training round trains an MC-NeRF for it (its
+    #: ``nerf`` argument)
+    needs_nerf: bool = False
 
     def description(self) -> str:
         """A short name for progress bars and logs."""

@@ -69,6 +69,7 @@ class NeRFLabeler(BaseLabelGenerator):
     """
 
     label_set = 'nerf'
+    needs_nerf = True
 
     def __init__(self,
                  nerf=None,

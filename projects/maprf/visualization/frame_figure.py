@@ -86,7 +86,8 @@ def _layout(cams):
 def draw_frame(sample: dict, gt: Optional[MapJSONSample], out_file: str,
                prediction: Optional[MapJSONSample] = None,
                pc_range=(-30.0, -15.0, -5.0, 30.0, 15.0, 3.0),
-               score_threshold: float = 0.3) -> None:
+               score_threshold: float = 0.3,
+               reference_name: str = 'GT') -> None:
     """Writes a PNG of one frame.
 
     Args:
@@ -99,6 +100,8 @@ def draw_frame(sample: dict, gt: Optional[MapJSONSample], out_file: str,
             BEV and (3D points) projected into the images.
         pc_range (tuple): perception range drawn in the BEV, metres.
         score_threshold (float): predictions below it are not drawn.
+        reference_name (str): what ``gt`` is, for the legend (e.g. a
+            label set's name).
     """
     cams = sample['cams']
     if prediction is not None:
@@ -122,7 +125,7 @@ def draw_frame(sample: dict, gt: Optional[MapJSONSample], out_file: str,
                 _draw_projected(ax, confident, cams[k], semantic.shape)
     bev = fig.add_subplot(grid[:, cols])
     if gt is not None:
-        _draw_elements(bev, gt, '-', 'GT ')
+        _draw_elements(bev, gt, '-', f'{reference_name} ')
     if prediction is not None:
         _draw_elements(bev, confident, '--', 'pred ')
     bev.add_patch(plt.Rectangle((-1.0, -1.0), 2.0, 4.5, color='0.3'))

@@ -4,8 +4,8 @@ from typing import Optional
 
 from mmengine.hooks import Hook
 
-from ..registry import HOOKS
-from ..utils import ThreadGovernor
+from ...registry import HOOKS
+from ...utils import ThreadGovernor
 
 __all__ = ['ThreadGovernorHook']
 
