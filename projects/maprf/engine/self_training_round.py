@@ -87,7 +87,7 @@ def _jsonable(data):
     return json.loads(json.dumps(data))
 
 
-def load_map_json_meta(path: str) -> dict:
+def _meta_of(path: str) -> dict:
     """The ``meta`` of a map JSON file, {} where there is none yet."""
     return load_map_json(path).meta if osp.isfile(path) else {}
 
@@ -191,7 +191,7 @@ class SelfTrainingRound:
         shard = dict(settings=settings, world_size=self.world_size)
         if self.world_size > 1:
             mine = self.stages.path(f'predictions.rank{self.rank}.json')
-            if load_map_json_meta(mine).get('shard') != _jsonable(shard):
+            if _meta_of(mine).get('shard') != _jsonable(shard):
                 dump_predictions(mine, self._predict_share(settings).values(),
                                  meta=dict(shard=shard))
             if self.rank != 0:
@@ -199,7 +199,7 @@ class SelfTrainingRound:
                 return settings
             files = [self.stages.path(f'predictions.rank{k}.json')
                      for k in range(self.world_size)]
-            wait_until(lambda: all(load_map_json_meta(f).get('shard')
+            wait_until(lambda: all(_meta_of(f).get('shard')
                                    == _jsonable(shard) for f in files),
                        'the other ranks\' predictions')
             gathered = {}
