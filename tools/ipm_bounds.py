@@ -28,11 +28,10 @@ import numpy as np
 import torch
 
 from projects.maprf.datasets import BaseMapDataset
-from projects.maprf.datasets.synthetic import WorldSettings, build_scene
 from projects.maprf.datasets.synthetic.create import GENERATOR
-from projects.maprf.datasets.synthetic.generator import SPLIT_IDS
+from projects.maprf.datasets.true_surface import scene_true_surface
 from projects.maprf.evaluation import chamfer_ap
-from projects.maprf.geometry import (HeightField, intersect_rays_height_field,
+from projects.maprf.geometry import (intersect_rays_height_field,
                                      intersect_rays_plane)
 from projects.maprf.label_generators import (GroundModel, IPMLabeler,
                                              fit_instances)
@@ -42,18 +41,6 @@ from projects.maprf.utils import read_json
 
 SETS = ('true_surface', 'ideal_planes', 'ideal_drive_ground',
         'ideal_tilted_planes')
-
-
-def _true_surface(meta, split, scene):
-    index = int(scene.rsplit('-', 1)[1])
-    world, _, _ = build_scene(
-        np.random.default_rng([meta['seed'], SPLIT_IDS[split], index]),
-        WorldSettings(**meta['settings']))
-    raster = world.raster
-    return HeightField(torch.from_numpy(raster.height.astype(np.float64)),
-                       torch.from_numpy(np.asarray(raster.origin,
-                                                   np.float64)),
-                       raster.resolution)
 
 
 def _on_plane(origins, directions, coef, max_distance=60.0):
@@ -133,7 +120,7 @@ def main(argv=None):
     for info in dataset.data_list:
         scenes.setdefault(info['scene'], []).append(info)
     for scene, infos in scenes.items():
-        truth = _true_surface(meta, args.split, scene)
+        truth = scene_true_surface(meta, args.split, scene)
         infos = sorted(infos, key=lambda i: i['frame_index'])
         surface = labeler.scene_surface(np.array([i['ego2global']
                                                   for i in infos]))

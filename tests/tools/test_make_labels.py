@@ -155,3 +155,35 @@ def test_elevation_beats_flat_on_hilly_ground(repo_root, tmp_path):
         assert proc.returncode == 0, proc.stderr
         maps[mode] = chamfer_ap(load_map_json(out).samples, gt, dims=3).mAP
     assert maps['elevation'] > maps['flat'] + 0.1, maps
+
+
+def test_label_diagnosis(repo_root, roots, tmp_path):
+    """The stages' figures for the labeler's points and the true surface's;
+    the cache is reused, and bad options are named."""
+    root, blind = roots
+    cache, out = str(tmp_path / 'lifted.npz'), str(tmp_path / 'd.json')
+    args = ['--data', root, '--mode', 'flat', '--cache', cache, '--quiet']
+    proc = tool(repo_root, 'label_diagnosis.py', *args, '--out', out)
+    assert proc.returncode == 0, proc.stderr
+    assert '| true | mAP |' in proc.stdout
+    with open(out) as f:
+        figures = json.load(f)
+    assert figures['frames'] == 20
+    ipm, true = figures['ipm'], figures['true']
+    # every pixel on the true surface lands on its GT line (label width and
+    # pixel size only); flat IPM puts the boundaries, off the drive's
+    # lane, well away from theirs
+    assert true['lift']['3d']['divider']['median'] < 0.2
+    assert (ipm['lift']['3d']['boundary']['median'] >
+            2 * true['lift']['3d']['boundary']['median'])
+    assert true['fit']['3d']['mAP'] > ipm['fit']['3d']['mAP']
+    assert true['grouping']['divider']['gt'] > 0
+    proc = tool(repo_root, 'label_diagnosis.py', *args, '--fit-options',
+                'max_gap=1.0')
+    assert proc.returncode == 0, proc.stderr
+    assert f'lifted points from {cache}' in proc.stderr
+    proc = tool(repo_root, 'label_diagnosis.py', *args, '--fit-options',
+                'no_such_option=1')
+    assert proc.returncode != 0 and 'no_such_option' in proc.stderr
+    proc = tool(repo_root, 'label_diagnosis.py', '--data', blind)
+    assert proc.returncode != 0 and 'gt' in proc.stderr

@@ -9,14 +9,14 @@ from .label_set_writer import (LabelSetWriter, label_set_provenance,
                                write_label_set)
 from .nerf_labeler import NeRFLabeler
 from .prediction_labeler import PredictionLabeler
-from .polyline_fitting import (fit_instances, fit_rectangle, order_open,
-                               voxel_centres)
+from .polyline_fitting import (fit_instances, fit_polygon, fit_rectangle,
+                               order_open, split_curves, voxel_centres)
 from .scene_frames import SceneFrames, dataset_scenes
 
 __all__ = [
     'BaseLabelGenerator', 'GroundModel', 'IPMLabeler', 'LabelSetWriter',
     'NeRFLabeler', 'PredictionLabeler', 'ReprojectionConsistency', 'SceneFrames',
-    'dataset_scenes', 'fit_instances', 'fit_rectangle',
+    'dataset_scenes', 'fit_instances', 'fit_polygon', 'fit_rectangle',
     'label_set_provenance', 'order_open', 'search_elevations',
-    'voxel_centres', 'write_label_set'
+    'split_curves', 'voxel_centres', 'write_label_set'
 ]

@@ -267,6 +267,15 @@ class IPMLabeler(BaseLabelGenerator):
         hit = hit[0]
         return points[0][hit], rays.classes[hit], rays.instances[hit]
 
+    def scene_ground_height(self, data_meta: dict) -> float:
+        """The ground's z in the ego frame for a data root: the labeler's
+        ``ground_height``, or minus the root's recorded ``ego_height``.
+
+        Args:
+            data_meta (dict): the data root's ``meta.json``.
+        """
+        return self._ground_height(-float(data_meta.get('ego_height', 0.0)))
+
     def _ground_height(self, fallback: Optional[float]) -> float:
         if self.ground_height is not None:
             return self.ground_height
@@ -312,8 +321,7 @@ class IPMLabeler(BaseLabelGenerator):
         """Weak labels of every frame of a scene (see
         :class:`BaseLabelGenerator`); the ground's height comes from the
         data root's ``ego_height`` where ``ground_height`` is None."""
-        ground_height = self._ground_height(
-            -float(scene.data_meta.get('ego_height', 0.0)))
+        ground_height = self.scene_ground_height(scene.data_meta)
         surface = (self.scene_surface(scene.poses, ground_height)
                    if self.uses_surface else None)
         points, out = {}, {}  # points: token -> world points, classes, ids

@@ -7,8 +7,8 @@ predictions) and the sample of largest density (``select='density'``, the
 paper's choice; ``'weight'``: the largest compositing weight) becomes a 3D
 point; points are grouped by the pixels' instance ids and fitted into map
 elements with the polyline fitting of the IPM labels
-(:func:`fit_instances`: thinning, ordering or a rectangle, clipping to the
-perception range, resampling).
+(:func:`fit_instances`: thinning, ordered curves or a crossing polygon,
+clipping to the perception range, resampling).
 
 A ray whose largest density is below ``min_density`` (no neural point
 near it, or the field puts nothing there) gives no point. An instance none

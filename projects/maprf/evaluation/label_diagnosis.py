@@ -1,0 +1,70 @@
+"""Where a ray-based label set loses quality, stage by stage: how far each
+2D instance's lifted points are from the GT (before fitting), how many
+instances survive grouping, how many elements the fitting makes. Pure
+functions over one frame; ``tools/label_diagnosis.py`` runs them over a
+data root beside the label AP after fitting."""
+from typing import Dict, Sequence
+
+import numpy as np
+
+from ..structures import MAP_CLASSES, MapJSONSample
+
+__all__ = ['distance_to_polylines', 'instance_lift_errors']
+
+
+def distance_to_polylines(points: np.ndarray,
+                          polylines: Sequence[np.ndarray]) -> np.ndarray:
+    """Distance of each point to the nearest of some polylines.
+
+    Args:
+        points (ndarray): (K, D) points, metres.
+        polylines (Sequence[ndarray]): (V_i, D') polylines, D' >= D, V_i
+            >= 2 (only their first D coordinates count), same frame.
+
+    Returns:
+        ndarray: (K,) metres; inf where there is no polyline.
+    """
+    dims = points.shape[1]
+    segments = [np.stack([p[:-1, :dims], p[1:, :dims]], 1)
+                for p in polylines if len(p) >= 2]
+    if not segments or not len(points):
+        return np.full(len(points), np.inf)
+    seg = np.concatenate(segments)  # (S, 2, D)
+    a, ab = seg[:, 0], seg[:, 1] - seg[:, 0]
+    t = np.einsum('ksd,sd->ks', points[:, None] - a[None], ab)
+    t = np.clip(t / np.maximum((ab * ab).sum(1), 1e-12), 0.0, 1.0)
+    gap = points[:, None] - (a[None] + t[..., None] * ab[None])
+    return np.sqrt((gap * gap).sum(-1).min(1))
+
+
+def instance_lift_errors(points: np.ndarray, classes: np.ndarray,
+                         instances: np.ndarray, gt: MapJSONSample,
+                         pc_range: Sequence[float],
+                         dims: int = 3) -> Dict[str, np.ndarray]:
+    """Per 2D instance of a frame, the median distance of its points inside
+    the perception range to the frame's GT elements of its class.
+
+    Args:
+        points (ndarray): (M, 3) lifted points, ego frame, metres.
+        classes (ndarray): (M,) class ids.
+        instances (ndarray): (M,) instance ids.
+        gt (MapJSONSample): the frame's GT.
+        pc_range (Sequence[float]): x_min, y_min, z_min, x_max, y_max,
+            z_max, metres.
+        dims (int): 3, or 2 for BEV distances.
+
+    Returns:
+        dict: class name -> (I,) one median per instance with points in
+        the range, metres (inf where the frame has no GT of its class).
+    """
+    inside = ((points[:, 0] >= pc_range[0]) & (points[:, 0] <= pc_range[3]) &
+              (points[:, 1] >= pc_range[1]) & (points[:, 1] <= pc_range[4]))
+    out = {}
+    for cls, name in enumerate(MAP_CLASSES):
+        rows = np.flatnonzero(inside & (classes == cls))
+        lines = [p for p, k in zip(gt.polylines, gt.labels) if k == cls]
+        distance = distance_to_polylines(points[rows, :dims], lines)
+        ids = instances[rows]
+        out[name] = np.array([np.median(distance[ids == i])
+                              for i in np.unique(ids)])
+    return out

@@ -1,0 +1,269 @@
+"""Where IPM labels lose quality, stage by stage, against the bound of the
+same pixels cast onto the true ground. An analysis: it reads the GT and
+the world's true surface, so it evaluates a labeler and is never one.
+
+    python tools/label_diagnosis.py --data DIR [--log LOG ...] [--split train]
+        [--mode elevation] [--ground-height G] [--options KEY=VALUE ...]
+        [--fit-options KEY=VALUE ...] [--scenes N] [--cache FILE.npz]
+        [--out FILE.json]
+
+For two point sets per frame, ``ipm`` (the labeler's lifted pixels,
+``IPMLabeler.frame_points``) and ``true`` (every labelled pixel's ray on the
+true surface: the synthetic world rebuilt from its seed, or for an
+Argoverse 2 replay the log's ground height; ``--log`` names the replay's
+log folders), per class:
+
+- ``lift``: per 2D instance, the median distance of its points inside the
+  range to the frame's GT of its class (3D and BEV), summarised over
+  instances (median, 90th percentile, share within 0.5 m);
+- ``grouping``: instances with points in the range, the elements the
+  fitting makes of them, and the GT's elements;
+- ``fit``: the label AP after fitting (``fit_instances``, with
+  ``--fit-options``), 3D and BEV.
+
+``--cache`` keeps the lifted points (a NumPy file, no pickles) so that
+fitting options can be compared in seconds; it is reused only when it was
+made with the same data, split, scenes and labeler settings. Prints a
+table and writes everything as JSON with ``--out``.
+"""
+import argparse
+import json
+import os.path as osp
+import sys
+import time
+import zipfile
+
+import numpy as np
+import torch
+from mmengine.config import DictAction
+from tqdm import tqdm
+
+from projects.maprf.datasets import BaseMapDataset
+from projects.maprf.datasets.true_surface import scene_true_surface
+from projects.maprf.evaluation import chamfer_ap
+from projects.maprf.evaluation.label_diagnosis import instance_lift_errors
+from projects.maprf.geometry import intersect_rays_height_field
+from projects.maprf.label_generators import dataset_scenes, fit_instances
+from projects.maprf.registry import LABEL_GENERATORS
+from projects.maprf.structures import (MAP_CLASSES, LabelledRays,
+                                       MapElements, MapJSONSample,
+                                       load_map_json)
+from projects.maprf.utils import atomic_write, dump_json_atomic, read_json
+
+SETS = ('ipm', 'true')
+_FIELDS = ('points', 'classes', 'instances')
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--data', required=True, help='a synthetic or '
+                        'Argoverse 2 replay data root')
+    parser.add_argument('--log', nargs='+', default=[],
+                        help='the Argoverse 2 log folders of a replay')
+    parser.add_argument('--split', default='train')
+    parser.add_argument('--mode', choices=('flat', 'elevation'),
+                        default='elevation')
+    parser.add_argument('--ground-height', type=float, default=None)
+    parser.add_argument('--options', nargs='+', action=DictAction,
+                        default={}, help='other IPMLabeler arguments')
+    parser.add_argument('--fit-options', nargs='+', action=DictAction,
+                        default={}, help='fit_instances arguments')
+    parser.add_argument('--scenes', type=int, default=None,
+                        help='only the first N scenes')
+    parser.add_argument('--cache', help='lifted points, made or reused')
+    parser.add_argument('--out', help='write the figures here (JSON)')
+    parser.add_argument('--quiet', action='store_true')
+    return parser.parse_args(argv)
+
+
+def _true_points(rays, pose, truth, max_distance):
+    """Where a frame's rays meet the true surface: (M, 3) ego points and
+    (M,) hits."""
+    world_o = rays.origins @ pose[:3, :3].T + pose[:3, 3]
+    world_d = rays.directions @ pose[:3, :3].T
+    t, hit = intersect_rays_height_field(
+        torch.from_numpy(world_o), torch.from_numpy(world_d), truth,
+        max_distance, num_steps=128, num_refine=10)
+    t, hit = t.numpy(), hit.numpy()
+    return rays.origins + rays.directions * t[:, None], hit
+
+
+def lift(args, meta, dataset, labeler):
+    """Per set, frame token -> (points, classes, instances)."""
+    out = {name: {} for name in SETS}
+    scenes = list(dataset_scenes(dataset))[:args.scenes]
+    frames = sum(len(s) for s in scenes)
+    bar = tqdm(total=frames, desc='lift', unit='frame', disable=args.quiet)
+    for scene in scenes:
+        ground = labeler.scene_ground_height(scene.data_meta)
+        surface = (labeler.scene_surface(scene.poses, ground)
+                   if labeler.uses_surface else None)
+        truth = scene_true_surface(meta, args.split, scene.name, args.log)
+        for info in scene.infos:
+            sample = scene.sample(info['token'])
+            others = ([scene.sample(t) for t in scene.neighbours(info)]
+                      if labeler.mode == 'elevation' else [])
+            out['ipm'][info['token']] = labeler.frame_points(
+                sample, others, surface, ground)
+            rays = LabelledRays.from_sample(sample)
+            points, hit = _true_points(rays, np.asarray(sample['ego2global']),
+                                       truth, labeler.max_distance)
+            out['true'][info['token']] = (points[hit], rays.classes[hit],
+                                          rays.instances[hit])
+            bar.update()
+    bar.close()
+    return out
+
+
+def _cache_key(args, labeler):
+    return json.dumps(dict(data=osp.abspath(args.data), split=args.split,
+                           scenes=args.scenes, labeler=labeler.settings()),
+                      sort_keys=True)
+
+
+def save_cache(path, key, lifted):
+    arrays = dict(key=np.array(key))
+    for name, frames in lifted.items():
+        tokens = list(frames)
+        arrays[f'{name}_tokens'] = np.array(tokens, dtype=str)
+        arrays[f'{name}_counts'] = np.array(
+            [len(frames[t][0]) for t in tokens], np.int64)
+        for i, field in enumerate(_FIELDS):
+            arrays[f'{name}_{field}'] = np.concatenate(
+                [frames[t][i] for t in tokens])
+    with atomic_write(path, 'wb') as f:
+        np.savez(f, **arrays)
+
+
+def load_cache(path, key):
+    """The cached lifted points, or None where the cache is of other
+    settings."""
+    with np.load(path, allow_pickle=False) as data:
+        if str(data['key']) != key:
+            return None
+        lifted = {}
+        for name in SETS:
+            ends = np.cumsum(data[f'{name}_counts'])[:-1]
+            parts = [np.split(data[f'{name}_{f}'], ends) for f in _FIELDS]
+            lifted[name] = {t: tuple(p[i] for p in parts) for i, t in
+                            enumerate(data[f'{name}_tokens'].tolist())}
+    return lifted
+
+
+def _summary(values):
+    values = np.concatenate(values) if values else np.zeros(0)
+    values = values[np.isfinite(values)]
+    if not len(values):
+        return dict(instances=0)
+    return dict(instances=len(values),
+                median=round(float(np.median(values)), 3),
+                p90=round(float(np.percentile(values, 90)), 3),
+                within_0_5=round(float(np.mean(values <= 0.5)), 3))
+
+
+def diagnose(frames, gt, pc_range, fit_options):
+    """The stages' figures of one point set (see the module's
+    description)."""
+    errors = {d: {c: [] for c in MAP_CLASSES} for d in (3, 2)}
+    counts = {c: dict(instances=0, elements=0, gt=0) for c in MAP_CLASSES}
+    labels = {}
+    for token, (points, classes, instances) in frames.items():
+        for dims in (3, 2):
+            for name, e in instance_lift_errors(points, classes, instances,
+                                                gt[token], pc_range,
+                                                dims).items():
+                errors[dims][name].append(e)
+        elements = (fit_instances(points, instances, classes, pc_range,
+                                  **fit_options) if len(points) else
+                    MapElements.empty(20, 3))
+        labels[token] = MapJSONSample.from_elements(token, elements)
+        for cls, name in enumerate(MAP_CLASSES):
+            counts[name]['instances'] += len(errors[3][name][-1])
+            counts[name]['elements'] += int((elements.labels == cls).sum())
+            counts[name]['gt'] += int((gt[token].labels == cls).sum())
+    result = dict(lift={f'{space}': {c: _summary(errors[d][c])
+                                     for c in MAP_CLASSES}
+                        for d, space in ((3, '3d'), (2, 'bev'))},
+                  grouping=counts, fit={})
+    subset = {t: gt[t] for t in frames}
+    for dims, space in ((3, '3d'), (2, 'bev')):
+        ap = chamfer_ap(labels, subset, dims=dims)
+        result['fit'][space] = dict(
+            mAP=round(float(ap.mAP), 4),
+            AP={c: round(float(ap.class_AP[c]), 4) for c in MAP_CLASSES})
+    return result
+
+
+def table(figures) -> str:
+    rows = ['| set | class | lift 3D median / p90 (m) | BEV median | '
+            'within 0.5 m | instances | elements | GT elements | '
+            'AP 3D | AP BEV |', '|---' * 10 + '|']
+    for name in SETS:
+        f = figures[name]
+        for c in MAP_CLASSES:
+            lift3, lift2 = f['lift']['3d'][c], f['lift']['bev'][c]
+            g = f['grouping'][c]
+            rows.append(
+                f'| {name} | {c} | {lift3.get("median", "-")} / '
+                f'{lift3.get("p90", "-")} | {lift2.get("median", "-")} | '
+                f'{lift3.get("within_0_5", "-")} | {g["instances"]} | '
+                f'{g["elements"]} | {g["gt"]} | {f["fit"]["3d"]["AP"][c]} | '
+                f'{f["fit"]["bev"]["AP"][c]} |')
+        rows.append(f'| {name} | mAP | | | | | | | '
+                    f'**{f["fit"]["3d"]["mAP"]}** | {f["fit"]["bev"]["mAP"]} |')
+    return '\n'.join(rows)
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    cfg = dict(type='IPMLabeler', mode=args.mode,
+               ground_height=args.ground_height)
+    cfg.update(args.options)
+    try:
+        labeler = LABEL_GENERATORS.build(cfg)
+        meta = read_json(osp.join(args.data, 'meta.json'),
+                         'data root description')
+        dataset = BaseMapDataset(args.data,
+                                 osp.join('infos', f'{args.split}.json'),
+                                 load_images=False)
+        gt = load_map_json(osp.join(args.data, 'gt',
+                                    f'{args.split}.json')).samples
+    except (TypeError, ValueError, FileNotFoundError) as e:
+        sys.exit(f'error: {e}')
+    key = _cache_key(args, labeler)
+    lifted = None
+    if args.cache and osp.isfile(args.cache):
+        try:
+            lifted = load_cache(args.cache, key)
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as e:
+            sys.exit(f'error: {args.cache}: not a diagnosis cache ({e}); '
+                     'delete it or name another')
+    start = time.perf_counter()
+    if lifted is not None:
+        print(f'lifted points from {args.cache}', file=sys.stderr)
+    else:
+        try:
+            lifted = lift(args, meta, dataset, labeler)
+        except ValueError as e:
+            sys.exit(f'error: {e}')
+        if args.cache:
+            save_cache(args.cache, key, lifted)
+    seconds = time.perf_counter() - start
+    figures = dict(data=args.data, split=args.split, labeler=cfg,
+                   fit_options=args.fit_options,
+                   frames=len(lifted['ipm']), lift_seconds=round(seconds, 1))
+    for name in SETS:
+        try:
+            figures[name] = diagnose(lifted[name], gt, labeler.pc_range,
+                                     args.fit_options)
+        except TypeError as e:
+            sys.exit(f'error: --fit-options: {e}')
+        except KeyError as e:
+            sys.exit(f'error: frame {e} has no GT in {args.data}/gt')
+    print(table(figures))
+    if args.out:
+        dump_json_atomic(figures, args.out, indent=1)
+
+
+if __name__ == '__main__':
+    main()
