@@ -16,6 +16,11 @@ log folders), per class:
 - ``lift``: per 2D instance, the median distance of its points inside the
   range to the frame's GT of its class (3D and BEV), summarised over
   instances (median, 90th percentile, share within 0.5 m);
+- ``rays`` (``ipm`` only): per ray that meets both surfaces within the
+  range, its lifted point against its true-surface point: the height
+  error (median and 90th percentile of its size), the 90th percentile left
+  after one offset per frame and instance (what one elevation per instance
+  could not remove), and the share more than 1 m off in BEV;
 - ``grouping``: instances with points in the range, the elements the
   fitting makes of them, and the GT's elements;
 - ``fit``: the label AP after fitting (``fit_instances``, with
@@ -41,17 +46,21 @@ from tqdm import tqdm
 from projects.maprf.datasets import BaseMapDataset
 from projects.maprf.datasets.true_surface import scene_true_surface
 from projects.maprf.evaluation import chamfer_ap
-from projects.maprf.evaluation.label_diagnosis import instance_lift_errors
+from projects.maprf.evaluation.label_diagnosis import (instance_lift_errors,
+                                                       offset_residuals,
+                                                       ray_lift_errors)
 from projects.maprf.geometry import intersect_rays_height_field
 from projects.maprf.label_generators import dataset_scenes, fit_instances
 from projects.maprf.registry import LABEL_GENERATORS
-from projects.maprf.structures import (MAP_CLASSES, LabelledRays,
-                                       MapElements, MapJSONSample,
-                                       load_map_json)
+from projects.maprf.structures import (MAP_CLASSES, MapElements,
+                                       MapJSONSample, load_map_json)
 from projects.maprf.utils import atomic_write, dump_json_atomic, read_json
 
 SETS = ('ipm', 'true')
-_FIELDS = ('points', 'classes', 'instances')
+#: the cached arrays of each set, per frame
+_FIELDS = dict(ipm=('points', 'classes', 'instances'),
+               true=('points', 'classes', 'instances'),
+               rays=('classes', 'instances', 'height', 'sideways'))
 
 
 def parse_args(argv=None):
@@ -89,8 +98,10 @@ def _true_points(rays, pose, truth, max_distance):
 
 
 def lift(args, meta, dataset, labeler):
-    """Per set, frame token -> (points, classes, instances)."""
-    out = {name: {} for name in SETS}
+    """Per set, frame token -> (points, classes, instances); for ``rays``,
+    frame token -> (classes, instances, height, sideways) of the rays that
+    meet both surfaces within the range."""
+    out = {name: {} for name in _FIELDS}
     scenes = list(dataset_scenes(dataset))[:args.scenes]
     frames = sum(len(s) for s in scenes)
     bar = tqdm(total=frames, desc='lift', unit='frame', disable=args.quiet)
@@ -101,15 +112,21 @@ def lift(args, meta, dataset, labeler):
         truth = scene_true_surface(meta, args.split, scene.name, args.log)
         for info in scene.infos:
             sample = scene.sample(info['token'])
-            others = ([scene.sample(t) for t in scene.neighbours(info)]
-                      if labeler.mode == 'elevation' else [])
-            out['ipm'][info['token']] = labeler.frame_points(
+            others = [scene.sample(t)
+                      for t in labeler.neighbour_tokens(scene, info)]
+            rays, lifted, lifted_hit = labeler.cast_rays(
                 sample, others, surface, ground)
-            rays = LabelledRays.from_sample(sample)
             points, hit = _true_points(rays, np.asarray(sample['ego2global']),
                                        truth, labeler.max_distance)
-            out['true'][info['token']] = (points[hit], rays.classes[hit],
-                                          rays.instances[hit])
+            token = info['token']
+            for name, keep, at in (('ipm', lifted_hit, lifted),
+                                   ('true', hit, points)):
+                out[name][token] = (at[keep], rays.classes[keep],
+                                    rays.instances[keep])
+            rows, height, sideways = ray_lift_errors(
+                lifted, points, lifted_hit & hit, labeler.pc_range)
+            out['rays'][token] = (rays.classes[rows], rays.instances[rows],
+                                  height, sideways)
             bar.update()
     bar.close()
     return out
@@ -128,7 +145,7 @@ def save_cache(path, key, lifted):
         arrays[f'{name}_tokens'] = np.array(tokens, dtype=str)
         arrays[f'{name}_counts'] = np.array(
             [len(frames[t][0]) for t in tokens], np.int64)
-        for i, field in enumerate(_FIELDS):
+        for i, field in enumerate(_FIELDS[name]):
             arrays[f'{name}_{field}'] = np.concatenate(
                 [frames[t][i] for t in tokens])
     with atomic_write(path, 'wb') as f:
@@ -137,14 +154,16 @@ def save_cache(path, key, lifted):
 
 def load_cache(path, key):
     """The cached lifted points, or None where the cache is of other
-    settings."""
+    settings or made by an older version of this tool."""
     with np.load(path, allow_pickle=False) as data:
-        if str(data['key']) != key:
+        names = {f'{n}_{f}' for n, fields in _FIELDS.items()
+                 for f in fields + ('tokens', 'counts')}
+        if str(data['key']) != key or not names <= set(data.files):
             return None
         lifted = {}
-        for name in SETS:
+        for name, fields in _FIELDS.items():
             ends = np.cumsum(data[f'{name}_counts'])[:-1]
-            parts = [np.split(data[f'{name}_{f}'], ends) for f in _FIELDS]
+            parts = [np.split(data[f'{name}_{f}'], ends) for f in fields]
             lifted[name] = {t: tuple(p[i] for p in parts) for i, t in
                             enumerate(data[f'{name}_tokens'].tolist())}
     return lifted
@@ -194,6 +213,34 @@ def diagnose(frames, gt, pc_range, fit_options):
     return result
 
 
+def ray_figures(frames):
+    """Per class, the rays' lift errors against the true surface (see the
+    module's description)."""
+    parts = list(frames.values())
+    classes, instances, height, sideways = (
+        np.concatenate([p[i] for p in parts]) if parts else np.zeros(0)
+        for i in range(4))
+    frame = np.repeat(np.arange(len(parts)), [len(p[0]) for p in parts])
+    out = {}
+    for cls, name in enumerate(MAP_CLASSES):
+        rows = classes == cls
+        if not rows.any():
+            out[name] = dict(rays=0)
+            continue
+        size = np.abs(height[rows])
+        left = np.abs(offset_residuals(
+            height[rows], frame[rows] * (int(instances.max()) + 1) +
+            instances[rows]))
+        out[name] = dict(
+            rays=int(rows.sum()),
+            height_median=round(float(np.median(size)), 3),
+            height_p90=round(float(np.percentile(size, 90)), 3),
+            height_p90_per_instance_offset=round(
+                float(np.percentile(left, 90)), 3),
+            bev_over_1m=round(float(np.mean(sideways[rows] > 1.0)), 3))
+    return out
+
+
 def table(figures) -> str:
     rows = ['| set | class | lift 3D median / p90 (m) | BEV median | '
             'within 0.5 m | instances | elements | GT elements | '
@@ -211,6 +258,14 @@ def table(figures) -> str:
                 f'{f["fit"]["bev"]["AP"][c]} |')
         rows.append(f'| {name} | mAP | | | | | | | '
                     f'**{f["fit"]["3d"]["mAP"]}** | {f["fit"]["bev"]["mAP"]} |')
+    rows += ['', '| ipm rays | rays | height error median / p90 (m) | '
+             'p90 after one offset per instance | BEV > 1 m |',
+             '|---' * 5 + '|']
+    for c, r in figures['rays'].items():
+        rows.append(f'| {c} | {r["rays"]} | {r.get("height_median", "-")} / '
+                    f'{r.get("height_p90", "-")} | '
+                    f'{r.get("height_p90_per_instance_offset", "-")} | '
+                    f'{r.get("bev_over_1m", "-")} |')
     return '\n'.join(rows)
 
 
@@ -260,6 +315,7 @@ def main(argv=None):
             sys.exit(f'error: --fit-options: {e}')
         except KeyError as e:
             sys.exit(f'error: frame {e} has no GT in {args.data}/gt')
+    figures['rays'] = ray_figures(lifted['rays'])
     print(table(figures))
     if args.out:
         dump_json_atomic(figures, args.out, indent=1)

@@ -1,9 +1,12 @@
-"""The label diagnosis's distances: to the nearest polyline, and per 2D
-instance against the frame's GT of its class."""
+"""The label diagnosis's distances: to the nearest polyline, per 2D
+instance against the frame's GT of its class, and per ray against the true
+surface."""
 import numpy as np
 
 from projects.maprf.evaluation.label_diagnosis import (distance_to_polylines,
-                                                       instance_lift_errors)
+                                                       instance_lift_errors,
+                                                       offset_residuals,
+                                                       ray_lift_errors)
 from projects.maprf.structures import MapJSONSample
 
 PC_RANGE = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
@@ -42,3 +45,24 @@ def test_instance_lift_errors_per_instance_and_class():
     assert np.isinf(errors['ped_crossing']).all()
     bev = instance_lift_errors(points, classes, instances, gt, PC_RANGE, 2)
     np.testing.assert_allclose(bev['boundary'], [0.0])
+
+
+def test_ray_lift_errors_pair_the_rays_inside_the_range():
+    true = np.array([[10.0, 2.0, 0.0], [10.0, 2.0, 0.0], [40.0, 0.0, 0.0],
+                     [5.0, -3.0, 0.2]])
+    lifted = true + np.array([[3.0, 4.0, 0.5], [0.0, 0.0, 0.0],
+                              [0.0, 0.0, 0.0], [0.0, 0.0, -0.1]])
+    valid = np.array([True, False, True, True])
+    rows, height, sideways = ray_lift_errors(lifted, true, valid, PC_RANGE)
+    # the second ray misses a surface, the third lies beyond x_max
+    assert rows.tolist() == [0, 3]
+    np.testing.assert_allclose(height, [0.5, -0.1])
+    np.testing.assert_allclose(sideways, [5.0, 0.0])
+
+
+def test_offset_residuals_remove_one_median_per_group():
+    values = np.array([1.0, 1.2, 0.8, 5.0, -2.0, -2.0, 7.0])
+    groups = np.array([3, 3, 3, 9, 1, 1, 9])
+    np.testing.assert_allclose(offset_residuals(values, groups),
+                               [0.0, 0.2, -0.2, -1.0, 0.0, 0.0, 1.0])
+    assert offset_residuals(np.zeros(0), np.zeros(0, int)).shape == (0,)

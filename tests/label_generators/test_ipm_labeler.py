@@ -190,3 +190,42 @@ def test_missing_neighbours_and_unlabelled_instances():
     labels = IPMLabeler(surface='plane').label_dataset(Frames(),
                                                        progress=False)
     assert labels['s/0'].labels.tolist() == [0]
+
+
+class _Scene:
+    """A dataset of frames (sample contract dicts with ``frame_index`` and
+    ``neighbours``), one scene."""
+
+    def __init__(self, frames):
+        self.data_list = frames
+
+    def __len__(self):
+        return len(self.data_list)
+
+    def __getitem__(self, i):
+        return self.data_list[i]
+
+    def index_of(self, token):
+        return [f['token'] for f in self.data_list].index(token)
+
+
+def test_a_standing_ego_takes_neighbours_far_enough_to_see_heights():
+    """The ego drives, then stands still for four frames. Frame 5's
+    neighbour (the frame before) sees the raised line from the same place,
+    so no height is more consistent than another; with ``min_baseline``
+    the last frame 4 m back scores it and finds its height and distance."""
+    across = _line([14, -4, 0.4], [14, 4, 0.4])
+    frames = [_frame(f's/{i}', x, [(5, 0, across)])
+              for i, x in enumerate((-10.0, -5.0, 0.0, 0.0, 0.0, 0.0))]
+    for i, frame in enumerate(frames):
+        frame.update(frame_index=i,
+                     neighbours={'-1.0': f's/{i - 1}' if i else None})
+    lines = {}
+    for baseline in (0.0, 4.0):
+        labeler = IPMLabeler(surface='plane', prior_weight=0.0,
+                             min_baseline=baseline)
+        labels = labeler.label_dataset(_Scene(frames), progress=False)
+        lines[baseline] = labels['s/5'].points[0]
+    assert lines[0.0][:, 0].mean() > 16  # on the ground plane: 19 m
+    np.testing.assert_allclose(lines[4.0][:, 0], 14.0, atol=0.5)
+    np.testing.assert_allclose(lines[4.0][:, 2], 0.4, atol=0.06)

@@ -178,6 +178,12 @@ def test_label_diagnosis(repo_root, roots, tmp_path):
             2 * true['lift']['3d']['boundary']['median'])
     assert true['fit']['3d']['mAP'] > ipm['fit']['3d']['mAP']
     assert true['grouping']['divider']['gt'] > 0
+    # flat IPM is off the true surface most where the ground is not flat
+    rays = figures['rays']
+    assert rays['divider']['rays'] > 0
+    assert (rays['boundary']['height_median'] >
+            rays['divider']['height_median'])
+    assert 0 <= rays['boundary']['bev_over_1m'] <= 1
     proc = tool(repo_root, 'label_diagnosis.py', *args, '--fit-options',
                 'max_gap=1.0')
     assert proc.returncode == 0, proc.stderr

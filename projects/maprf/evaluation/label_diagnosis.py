@@ -1,6 +1,7 @@
 """Where a ray-based label set loses quality, stage by stage: how far each
-2D instance's lifted points are from the GT (before fitting), how many
-instances survive grouping, how many elements the fitting makes. Pure
+2D instance's lifted points are from the GT (before fitting), how far each
+ray's lifted point is from the same ray's point on the true surface, how
+many instances survive grouping, how many elements the fitting makes. Pure
 functions over one frame; ``tools/label_diagnosis.py`` runs them over a
 data root beside the label AP after fitting."""
 from typing import Dict, Sequence
@@ -9,7 +10,8 @@ import numpy as np
 
 from ..structures import MAP_CLASSES, MapJSONSample
 
-__all__ = ['distance_to_polylines', 'instance_lift_errors']
+__all__ = ['distance_to_polylines', 'instance_lift_errors', 'ray_lift_errors',
+           'offset_residuals']
 
 
 def distance_to_polylines(points: np.ndarray,
@@ -68,3 +70,50 @@ def instance_lift_errors(points: np.ndarray, classes: np.ndarray,
         out[name] = np.array([np.median(distance[ids == i])
                               for i in np.unique(ids)])
     return out
+
+
+def ray_lift_errors(lifted: np.ndarray, true: np.ndarray, valid: np.ndarray,
+                    pc_range: Sequence[float]):
+    """How far each ray's lifted point is from the same ray's point on the
+    true surface, for the rays that meet both within the range (the true
+    point's x and y inside it).
+
+    Args:
+        lifted (ndarray): (M, 3) lifted points, ego frame, metres.
+        true (ndarray): (M, 3) the same rays on the true surface.
+        valid (ndarray): (M,) bool, rays that meet both surfaces.
+        pc_range (Sequence[float]): x_min, y_min, z_min, x_max, y_max,
+            z_max, metres.
+
+    Returns:
+        tuple: ``rows`` (K,) the rays' indices, ``height`` (K,) lifted
+        minus true z and ``sideways`` (K,) the BEV distance, metres.
+    """
+    rows = np.flatnonzero(
+        valid & (true[:, 0] >= pc_range[0]) & (true[:, 0] <= pc_range[3]) &
+        (true[:, 1] >= pc_range[1]) & (true[:, 1] <= pc_range[4]))
+    gap = lifted[rows] - true[rows]
+    return rows, gap[:, 2], np.hypot(gap[:, 0], gap[:, 1])
+
+
+def offset_residuals(values: np.ndarray, groups: np.ndarray) -> np.ndarray:
+    """What is left of values after one offset per group (its median): how
+    much of an error a single constant per group, e.g. one elevation per
+    instance, cannot remove.
+
+    Args:
+        values (ndarray): (K,) values.
+        groups (ndarray): (K,) group of each value (any integer ids).
+
+    Returns:
+        ndarray: (K,) values minus their group's median.
+    """
+    if not len(values):
+        return values.copy()
+    _, index = np.unique(groups, return_inverse=True)
+    index = index.ravel()
+    order = np.argsort(index, kind='stable')
+    ends = np.flatnonzero(np.diff(index[order])) + 1
+    medians = np.array([np.median(part)
+                        for part in np.split(values[order], ends)])
+    return values - medians[index]

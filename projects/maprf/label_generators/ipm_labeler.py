@@ -21,7 +21,9 @@ Argoverse 2 log adcf7d18 the ground under the far boundaries sits 0.4 m
 off the drive's ground).
 
 h_k is the elevation at which the instance's points, carried through the
-poses into the neighbouring frames (default -2 s and +2 s) and projected
+poses into the neighbouring frames (default -2 s and +2 s; where the ego
+stood still, the first frames beyond them at least ``min_baseline`` away,
+since frames taken from one place cannot tell heights apart) and projected
 into their cameras, land best on that instance's labelled pixels there
 (cross-frame reprojection consistency; instance ids are the same in every
 frame), less ``prior_weight`` per metre of |h_k|: consistency cannot tell
@@ -89,6 +91,10 @@ class IPMLabeler(BaseLabelGenerator):
             dropped, metres.
         dilate (int): the neighbouring frames' instance masks are grown by
             this many pixels for scoring.
+        min_baseline (float): a neighbouring frame less than this far from
+            the frame (the ego stood still) is replaced by the first frame
+            beyond it that is this far (:meth:`SceneFrames.neighbours`),
+            metres; 0: the info's neighbours as they are.
         accumulate (bool): also fit a frame's polylines with the instance's
             points from the neighbouring frames, carried through the poses.
         pc_range (Sequence[float]): perception range (x_min, y_min, z_min,
@@ -112,6 +118,7 @@ class IPMLabeler(BaseLabelGenerator):
                  cross_slope_prior: float = 0.5,
                  max_distance: float = 60.0,
                  dilate: int = 1,
+                 min_baseline: float = 4.0,
                  accumulate: bool = False,
                  pc_range: Sequence[float] = (-30.0, -15.0, -5.0, 30.0, 15.0,
                                               3.0),
@@ -125,7 +132,8 @@ class IPMLabeler(BaseLabelGenerator):
         for name, value in (('search_range', search_range),
                             ('prior_weight', prior_weight),
                             ('cross_slope_range', cross_slope_range),
-                            ('cross_slope_prior', cross_slope_prior)):
+                            ('cross_slope_prior', cross_slope_prior),
+                            ('min_baseline', min_baseline)):
             if value < 0:
                 raise ValueError(f'{name} must be >= 0, got {value}')
         for name, value in (('coarse_step', coarse_step),
@@ -151,6 +159,7 @@ class IPMLabeler(BaseLabelGenerator):
         self.cross_slope_prior = cross_slope_prior
         self.max_distance = max_distance
         self.dilate = dilate
+        self.min_baseline = float(min_baseline)
         self.accumulate = accumulate
         self.pc_range = tuple(float(v) for v in pc_range)
         self.num_points = num_points
@@ -175,7 +184,8 @@ class IPMLabeler(BaseLabelGenerator):
             cross_slope_step=self.cross_slope_step,
             cross_slope_prior=self.cross_slope_prior,
             max_distance=self.max_distance,
-            dilate=self.dilate, accumulate=self.accumulate,
+            dilate=self.dilate, min_baseline=self.min_baseline,
+            accumulate=self.accumulate,
             pc_range=list(self.pc_range), num_points=self.num_points)
 
     def scene_surface(self, ego2global: np.ndarray,
@@ -196,6 +206,19 @@ class IPMLabeler(BaseLabelGenerator):
         steps = int(np.floor(self.coarse_step / self.fine_step + 1e-9))
         fine = np.arange(-steps, steps + 1) * self.fine_step
         return coarse, fine
+
+    def neighbour_tokens(self, scene: SceneFrames, info: dict) -> list:
+        """The frames whose labels score a frame's elevations (none in
+        'flat' mode): its neighbours, at least ``min_baseline`` away where
+        the scene has such frames.
+
+        Args:
+            scene (SceneFrames): the frame's scene.
+            info (dict): the frame's info.
+        """
+        if self.mode == 'flat':
+            return []
+        return scene.neighbours(info, self.min_baseline)
 
     def elevations(self, sample: dict, neighbours: Sequence[dict],
                    ground: GroundModel, rays: LabelledRays) -> np.ndarray:
@@ -235,10 +258,10 @@ class IPMLabeler(BaseLabelGenerator):
             coarse, fine, self.search_range, self.prior_weight,
             self.max_rays, base)
 
-    def frame_points(self, sample: dict, neighbours: Sequence[dict],
-                     surface: Optional[HeightField] = None,
-                     ground_height: Optional[float] = None):
-        """IPM points of a frame's labelled pixels, ego frame.
+    def cast_rays(self, sample: dict, neighbours: Sequence[dict],
+                  surface: Optional[HeightField] = None,
+                  ground_height: Optional[float] = None):
+        """Every labelled pixel's ray of a frame cast onto its ground model.
 
         Args:
             sample (dict): the frame (sample contract, 2D labels loaded).
@@ -250,9 +273,9 @@ class IPMLabeler(BaseLabelGenerator):
                 None (default 0).
 
         Returns:
-            tuple: ``points`` (M, 3), ``classes`` (M,) and ``instances``
-            (M,) of the pixels whose rays meet their ground within
-            ``max_distance``.
+            tuple: ``rays`` (LabelledRays, M rays), ``points`` (M, 3) ego
+            frame, metres, and ``hit`` (M,) bool: the ray meets its ground
+            within ``max_distance``.
         """
         if self.uses_surface and surface is None:
             raise ValueError(f'{sample["token"]}: the trajectory surface '
@@ -264,8 +287,22 @@ class IPMLabeler(BaseLabelGenerator):
         rays = LabelledRays.from_sample(sample)
         lift = self.elevations(sample, neighbours, ground, rays)
         points, hit = ground.cast(rays.origins, rays.directions, lift[None])
-        hit = hit[0]
-        return points[0][hit], rays.classes[hit], rays.instances[hit]
+        return rays, points[0], hit[0]
+
+    def frame_points(self, sample: dict, neighbours: Sequence[dict],
+                     surface: Optional[HeightField] = None,
+                     ground_height: Optional[float] = None):
+        """IPM points of a frame's labelled pixels, ego frame (arguments as
+        :meth:`cast_rays`).
+
+        Returns:
+            tuple: ``points`` (M, 3), ``classes`` (M,) and ``instances``
+            (M,) of the pixels whose rays meet their ground within
+            ``max_distance``.
+        """
+        rays, points, hit = self.cast_rays(sample, neighbours, surface,
+                                           ground_height)
+        return points[hit], rays.classes[hit], rays.instances[hit]
 
     def scene_ground_height(self, data_meta: dict) -> float:
         """The ground's z in the ego frame for a data root: the labeler's
@@ -329,8 +366,8 @@ class IPMLabeler(BaseLabelGenerator):
             token = info['token']
             try:
                 sample = scene.sample(token)
-                others = ([scene.sample(t) for t in scene.neighbours(info)]
-                          if self.mode == 'elevation' else [])
+                others = [scene.sample(t)
+                          for t in self.neighbour_tokens(scene, info)]
                 p, c, k = self.frame_points(sample, others, surface,
                                             ground_height)
             except (ValueError, IndexError, KeyError) as e:

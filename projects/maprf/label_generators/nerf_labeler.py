@@ -208,7 +208,8 @@ class NeRFLabeler(BaseLabelGenerator):
         surface = (self.ipm.scene_surface(scene.poses, ground)
                    if self.ipm.uses_surface else None)
         info = scene.infos[scene.tokens.index(sample['token'])]
-        neighbours = [scene.sample(t) for t in scene.neighbours(info)]
+        neighbours = [scene.sample(t)
+                      for t in self.ipm.neighbour_tokens(scene, info)]
         return self.ipm.frame_points(sample, neighbours, surface, ground)
 
     def label_scene(self, scene: SceneFrames) -> Dict[str, MapElements]:

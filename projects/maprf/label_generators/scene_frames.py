@@ -58,11 +58,42 @@ class SceneFrames:
             self._cache[token] = self.dataset[self.dataset.index_of(token)]
         return self._cache[token]
 
-    def neighbours(self, info: dict) -> List[str]:
+    def neighbours(self, info: dict, min_baseline: float = 0.0
+                   ) -> List[str]:
         """The tokens of a frame's neighbours (its auxiliary offsets) that
-        are in the dataset."""
-        return [t for t in info['neighbours'].values()
-                if t is not None and t in self._known]
+        are in the dataset.
+
+        Args:
+            info (dict): the frame's info.
+            min_baseline (float): where the ego moved less than this from
+                the frame to a neighbour (it stood still, or crept), the
+                first frame beyond that neighbour, in the same direction
+                of time, that lies at least this far from the frame takes
+                its place (the neighbour stays where no frame does); a
+                neighbour that duplicates another is dropped. Metres; 0
+                keeps the offsets as they are.
+        """
+        tokens = [t for t in info['neighbours'].values()
+                  if t is not None and t in self._known]
+        if min_baseline <= 0 or not tokens:
+            return tokens
+        order = self.tokens
+        at = order.index(info['token'])
+        positions = self.poses[:, :3, 3]
+        moved = np.linalg.norm(positions - positions[at], axis=1)
+        out = []
+        for token in tokens:
+            j = order.index(token)
+            if moved[j] < min_baseline and j != at:
+                step = 1 if j > at else -1
+                beyond = np.arange(j + step, len(order) if step > 0 else -1,
+                                   step)
+                far = beyond[moved[beyond] >= min_baseline]
+                if len(far):
+                    token = order[far[0]]
+            if token not in out:
+                out.append(token)
+        return out
 
 
 def dataset_scenes(dataset, skip: Sequence[str] = (),
