@@ -167,6 +167,13 @@ def test_split_names_that_are_not_file_names(tmp_path, split):
     assert os.listdir(tmp_path) == []  # nothing written, in or beside root
 
 
+def test_a_split_the_world_does_not_know(tmp_path):
+    root = tmp_path / 'root'
+    with pytest.raises(ValueError, match="'trainval'.*splits"):
+        make(root, {'train': 1, 'trainval': 1})
+    assert os.listdir(tmp_path) == []  # nothing written, not even train
+
+
 def test_processes_share_the_generation_by_scene(tmp_path):
     """Two processes of a run (threads here), each making its share of
     the scenes with no barrier, write what one process writes."""

@@ -5,6 +5,7 @@ from typing import Dict
 
 import numpy as np
 
+from ...utils import check_path_name
 from ..converters import check_settings, load_rig
 from .generator import SPLIT_IDS, generate_split
 from .scene import WorldSettings, build_scene
@@ -39,7 +40,17 @@ def create_synthetic(root: str, settings: WorldSettings,
         progress (bool): show progress bars.
         rank (int): this process's rank.
         world_size (int): the processes sharing the work.
+
+    Raises:
+        ValueError: a split name that cannot be a file name or that the
+            world does not know (it draws its seeds from ``SPLIT_IDS``),
+            before anything is written.
     """
+    for split in scenes:
+        check_path_name(split, 'split name')
+        if split not in SPLIT_IDS:
+            raise ValueError(f'split {split!r}: the synthetic world has the '
+                             f'splits {sorted(SPLIT_IDS)}')
     meta = synthetic_meta(settings, scenes, seed)
     check_settings(root, meta)
     rig = load_rig(settings.rig, settings.image_scale)
