@@ -39,6 +39,13 @@ def distance_to_polylines(points: np.ndarray,
     return np.sqrt((gap * gap).sum(-1).min(1))
 
 
+def _in_range(points: np.ndarray, pc_range: Sequence[float]) -> np.ndarray:
+    """(K,) bool: the points' x and y inside the range (x_min, y_min, ...,
+    x_max, y_max, ...)."""
+    return ((points[:, 0] >= pc_range[0]) & (points[:, 0] <= pc_range[3]) &
+            (points[:, 1] >= pc_range[1]) & (points[:, 1] <= pc_range[4]))
+
+
 def instance_lift_errors(points: np.ndarray, classes: np.ndarray,
                          instances: np.ndarray, gt: MapJSONSample,
                          pc_range: Sequence[float],
@@ -59,8 +66,7 @@ def instance_lift_errors(points: np.ndarray, classes: np.ndarray,
         dict: class name -> (I,) one median per instance with points in
         the range, metres (inf where the frame has no GT of its class).
     """
-    inside = ((points[:, 0] >= pc_range[0]) & (points[:, 0] <= pc_range[3]) &
-              (points[:, 1] >= pc_range[1]) & (points[:, 1] <= pc_range[4]))
+    inside = _in_range(points, pc_range)
     out = {}
     for cls, name in enumerate(MAP_CLASSES):
         rows = np.flatnonzero(inside & (classes == cls))
@@ -89,9 +95,7 @@ def ray_lift_errors(lifted: np.ndarray, true: np.ndarray, valid: np.ndarray,
         tuple: ``rows`` (K,) the rays' indices, ``height`` (K,) lifted
         minus true z and ``sideways`` (K,) the BEV distance, metres.
     """
-    rows = np.flatnonzero(
-        valid & (true[:, 0] >= pc_range[0]) & (true[:, 0] <= pc_range[3]) &
-        (true[:, 1] >= pc_range[1]) & (true[:, 1] <= pc_range[4]))
+    rows = np.flatnonzero(valid & _in_range(true, pc_range))
     gap = lifted[rows] - true[rows]
     return rows, gap[:, 2], np.hypot(gap[:, 0], gap[:, 1])
 
