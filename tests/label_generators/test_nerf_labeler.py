@@ -59,6 +59,13 @@ class OneFrame:
         return 0
 
 
+class NeuralPointsStub:
+    """One neural point per condition (what the labeler reads of them)."""
+
+    def __init__(self, elements):
+        self.elements = elements
+
+
 class OracleField:
     """Density 10 /m at the nearest approach of each ray to the true
     elements (except ``missing`` instances), none elsewhere."""
@@ -66,25 +73,44 @@ class OracleField:
     device = torch.device('cpu')
 
     def __init__(self, missing=()):
-        self.points = np.concatenate([
-            resample_polylines([line], 2000)[0]
-            for inst, (_, line) in ELEMENTS.items() if inst not in missing])
+        lines = [(inst, resample_polylines([line], 2000)[0])
+                 for inst, (_, line) in ELEMENTS.items()
+                 if inst not in missing]
+        self.points = np.concatenate([line for _, line in lines])
+        self.owners = np.concatenate([np.full(len(line), inst)
+                                      for inst, line in lines])
 
     def neural_points(self, predictions):
         assert all(p.instance_features is not None for p in predictions)
-        return predictions
+        return NeuralPointsStub(torch.arange(len(predictions[0].elements)))
 
-    def render_chunked(self, origins, directions, frames, points):
+    def densest(self, origins, directions, groups=None):
+        """Density and depth at each ray's nearest approach to the
+        elements (to those of its group, where it has one)."""
         o, d = origins.double().numpy(), directions.double().numpy()
         rel = self.points[None] - o[:, None]
         along = (rel * d[:, None]).sum(-1)
         gap = np.linalg.norm(rel - along[..., None] * d[:, None], axis=-1)
+        if groups is not None:
+            groups = np.asarray(groups)[:, None]
+            gap = np.where((groups < 0) | (self.owners[None] == groups), gap,
+                           np.inf)
         best = gap.argmin(1)
         rows = np.arange(len(o))
         depth = torch.as_tensor(along[rows, best], dtype=torch.float32)
         density = torch.as_tensor(np.where(gap[rows, best] < 0.3, 10.0, 0.0),
                                   dtype=torch.float32)
-        zeros = torch.zeros(len(o))
+        return density, depth
+
+    def densest_in_groups(self, origins, directions, frames, points,
+                          ray_groups, point_groups):
+        self.grouped = ray_groups.numpy()
+        self.point_groups = point_groups.tolist()
+        return self.densest(origins, directions, ray_groups.numpy())
+
+    def render_chunked(self, origins, directions, frames, points):
+        density, depth = self.densest(origins, directions)
+        zeros = torch.zeros(len(o := origins))
         return RayRenderings(torch.zeros(len(o), 3), torch.zeros(len(o), 8),
                              zeros, density, depth, depth,
                              torch.ones(len(o), dtype=torch.long))
@@ -102,12 +128,12 @@ def conditions():
     return {'s/000': prediction}, {'s/000': matches}
 
 
-def label(fallback='drop', missing=(), **kw):
+def label(fallback='drop', missing=(), field=None, **kw):
     predictions, matches = conditions()
     labeler = LABEL_GENERATORS.build(
         dict(type='NeRFLabeler', fallback=fallback,
              ipm=dict(mode='flat') if fallback == 'ipm' else None, **kw),
-        default_args=dict(nerf=OracleField(missing),
+        default_args=dict(nerf=field or OracleField(missing),
                           predictions=predictions, matches=matches))
     dataset = OneFrame()
     labels = labeler.label_scene(SceneFrames(dataset, 's', [0]))['s/000']
@@ -141,6 +167,28 @@ def test_instances_without_density_and_the_fallbacks():
     assert sorted(labels.labels.tolist()) == [0, 2]
     boundary = labels.points[labels.labels == 2][0]
     assert np.abs(boundary[:, 2]).max() < 1e-6  # flat IPM: on the ground
+
+
+def test_instance_selection_asks_for_each_ray_s_own_element():
+    # every ray is grouped by its 2D instance (both are matched); with
+    # 'density' no group is asked for and the labels are the same here,
+    # where no ray passes near the other element
+    field = OracleField()
+    _, labels = label(field=field)
+    assert set(field.grouped.tolist()) == {3, 5}
+    assert field.point_groups == [3, 5]  # the conditions' matched instances
+    _, plain = label(select='density')
+    np.testing.assert_allclose(np.sort(labels.points, axis=None),
+                               np.sort(plain.points, axis=None))
+    # an instance with no matched prediction: its rays take every sample
+    predictions, matches = conditions()
+    only = InstanceMatches('s/000', 2, [0, 1], [3, 0], [3, 0], [0, 0],
+                           [0.1, 0.2], [0.1, 0.1], [0.0, 0.1])
+    labeler = NeRFLabeler(nerf=field, predictions=predictions,
+                          matches={'s/000': only})
+    labeler.label_scene(SceneFrames(OneFrame(), 's', [0]))
+    assert set(field.grouped.tolist()) == {3, -1}
+    assert field.point_groups == [3, 0]
 
 
 def test_ray_subset_and_settings():

@@ -1,6 +1,7 @@
 """Map-to-Ray Matching on constructed cases: exact predictions cost nothing
 in any equivalent order, an offset costs itself, the class decides between
-equal geometries, the gate drops outliers, NaN is refused."""
+equal geometries, the gate drops outliers, refined costs remove the ray
+spacing, a boundary instance explains several pieces, NaN is refused."""
 import numpy as np
 import pytest
 from ray_scenes import (BOUNDARY, CROSSING, DIVIDER, element_points,
@@ -84,12 +85,52 @@ def test_matcher_assigns_one_to_one_and_reports_instances():
     pairs = dict(zip(matches.kept.tolist(), matches.instances.tolist()))
     assert pairs == {0: 12, 1: 7, 2: 3}
     np.testing.assert_allclose(matches.geometric_costs, 0.0, atol=1e-9)
-    # 64 rays per group: the slot rays miss the points by a ray spacing
-    coarse = MapToRayMatcher(max_rays=64).match(pred, scene_rays())
+    # 64 rays per group: the slot rays miss the points by a ray spacing,
+    # which the refinement on all 191 rays removes
+    coarse = MapToRayMatcher(max_rays=64, fine_rays=None).match(
+        pred, scene_rays())
     assert 0 < coarse.geometric_costs.max() < 0.1
+    refined = MapToRayMatcher(max_rays=64).match(pred, scene_rays())
+    np.testing.assert_allclose(refined.geometric_costs, 0.0, atol=1e-9)
+    assert refined.kept.tolist() == coarse.kept.tolist()
     np.testing.assert_allclose(
         matches.costs, matches.class_costs + matches.geometric_costs)
     assert matches.select(pred).elements.labels.tolist() == [2, 0, 1]
+
+
+def test_refinement_keeps_a_long_element_the_coarse_rays_gate_out():
+    # 20 rays along a 60 m boundary seen from the side: the points between
+    # them are metres off their slot rays
+    side = [[-30.0, -8.0, 0.0], [30.0, -8.0, 0.0]]
+    rays = element_rays(side, 4, 2, dense=381)
+    pred = prediction([element_points(side, dense=381)], [2], [0.9])
+    coarse = MapToRayMatcher(max_rays=20, fine_rays=None)
+    assert len(coarse.match(pred, rays)) == 0
+    refined = MapToRayMatcher(max_rays=20, fine_rays=400).match(pred, rays)
+    assert refined.kept.tolist() == [0]
+    assert refined.geometric_costs[0] < 0.05
+
+
+def test_a_boundary_instance_explains_each_of_its_pieces():
+    # one 2D instance (a ring) whose rays show two pieces: both pieces are
+    # kept, a third one off the rays is not; for dividers only one is
+    near = [[4.0, -6.0, 0.0], [16.0, -6.0, 0.0]]
+    far = [[18.0, -6.0, 0.0], [28.0, -6.0, 0.0]]
+    rays = LabelledRays.concatenate([element_rays(near, 9, 2),
+                                     element_rays(far, 9, 2)])
+    off = element_points(far) + [0.0, 3.0, 0.0]
+    pred = prediction([element_points(near), element_points(far), off],
+                      [2, 2, 2], [0.9, 0.8, 0.7])
+    matches = MapToRayMatcher().match(pred, rays)
+    assert sorted(matches.kept.tolist()) == [0, 1]
+    assert matches.instances.tolist() == [9, 9]
+    assert matches.geometric_costs.max() < 0.05
+    one = MapToRayMatcher(shared_classes=()).match(pred, rays)
+    assert len(one) == 1
+    rays.classes[:] = 0
+    as_dividers = prediction([element_points(near), element_points(far)],
+                             [0, 0], [0.9, 0.8])
+    assert len(MapToRayMatcher().match(as_dividers, rays)) == 1
 
 
 def test_wrong_class_loses():

@@ -52,3 +52,14 @@ def test_invalid_matches_are_refused():
     empty = InstanceMatches.empty('s/000', 4)
     assert len(empty) == 0 and empty.select(prediction(4)).elements.labels \
         .tolist() == []
+
+
+def test_concatenate_keeps_part_order_and_refuses_mixed_frames():
+    first, second = matches(kept=(2, )), matches(kept=(0, ))
+    both = InstanceMatches.concatenate([first, second])
+    assert both.kept.tolist() == [2, 0]
+    assert both.instances.tolist() == [5, 5]
+    with pytest.raises(ValueError, match='distinct'):
+        InstanceMatches.concatenate([first, first])
+    with pytest.raises(ValueError, match='different frames'):
+        InstanceMatches.concatenate([first, matches(num_predictions=4)])

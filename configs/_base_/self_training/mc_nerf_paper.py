@@ -6,6 +6,7 @@ _base_ = ['./mc_nerf_cpu.py']
 self_training = dict(
     rays=dict(labelled=4096, background=4096),
     nerf=dict(encoding=dict(bands=64, min_wavelength=1.0,
-                            max_wavelength=1e4)),
+                            max_wavelength=1e4),
+              max_offset=1.0),  # F1 free to move the points (Eq. 3)
     nerf_train=dict(epochs=2.0, batch_frames=24, lr=4.5e-4),
     labeler=dict(max_rays=None))

@@ -3,9 +3,18 @@
 
 For every labelled pixel of a frame (or an evenly spaced subset,
 ``max_rays``) the ray is rendered with the frame's neural points (its kept
-predictions) and the sample of largest density (``select='density'``, the
-paper's choice; ``'weight'``: the largest compositing weight) becomes a 3D
-point; points are grouped by the pixels' instance ids and fitted into map
+predictions) and the sample of largest density becomes a 3D point:
+
+- ``select='instance'`` (the default): of the samples whose nearest neural
+  point comes from a prediction matched to the pixel's 2D instance (Map-
+  to-Ray Matching's ``instances``); a pixel whose instance has no matched
+  prediction (or a matcher that matches no 2D instances) takes every
+  sample, as ``'density'`` does. A ray that passes near another element
+  (a divider's ray over a boundary) then keeps to its own element;
+- ``'density'``: of all the ray's samples (the paper's choice);
+- ``'weight'``: the largest compositing weight instead;
+
+ points are grouped by the pixels' instance ids and fitted into map
 elements with the polyline fitting of the IPM labels
 (:func:`fit_instances`: thinning, ordered curves or a crossing polygon,
 clipping to the perception range, resampling).
@@ -30,8 +39,8 @@ import numpy as np
 import torch
 
 from ..registry import LABEL_GENERATORS
-from ..structures import (InstanceMatches, LabelledRays, MapElements,
-                          MapPrediction)
+from ..structures import (NO_INSTANCE, InstanceMatches, LabelledRays,
+                          MapElements, MapPrediction)
 from .base_label_generator import BaseLabelGenerator
 from .ipm_labeler import IPMLabeler
 from .polyline_fitting import fit_instances
@@ -40,6 +49,7 @@ from .scene_frames import SceneFrames
 __all__ = ['NeRFLabeler']
 
 _FALLBACKS = ('drop', 'prediction', 'ipm')
+_SELECTS = ('instance', 'density', 'weight')
 
 
 @LABEL_GENERATORS.register_module()
@@ -54,7 +64,7 @@ class NeRFLabeler(BaseLabelGenerator):
         matches (dict): token -> the frame's InstanceMatches.
         max_rays (int, optional): labelled rays rendered per frame, evenly
             spaced over its pixels (None: all).
-        select (str): 'density' or 'weight'.
+        select (str): 'instance', 'density' or 'weight'.
         min_density (float): rays whose largest density is below this give
             no point, 1/m.
         fallback (str): 'drop', 'prediction' or 'ipm'.
@@ -76,7 +86,7 @@ class NeRFLabeler(BaseLabelGenerator):
                  predictions: Optional[Dict[str, MapPrediction]] = None,
                  matches: Optional[Dict[str, InstanceMatches]] = None,
                  max_rays: Optional[int] = None,
-                 select: str = 'density',
+                 select: str = 'instance',
                  min_density: float = 0.1,
                  fallback: str = 'drop',
                  ipm: Optional[dict] = None,
@@ -84,8 +94,8 @@ class NeRFLabeler(BaseLabelGenerator):
                                               3.0),
                  num_points: int = 20,
                  provenance: Optional[dict] = None):
-        if select not in ('density', 'weight'):
-            raise ValueError(f"select must be 'density' or 'weight', got "
+        if select not in _SELECTS:
+            raise ValueError(f'select must be one of {_SELECTS}, got '
                              f'{select!r}')
         if fallback not in _FALLBACKS:
             raise ValueError(f'fallback must be one of {_FALLBACKS}, got '
@@ -130,12 +140,16 @@ class NeRFLabeler(BaseLabelGenerator):
         return rays.select(np.unique(np.linspace(
             0, len(rays) - 1, self.max_rays).round().astype(np.int64)))
 
-    def frame_points(self, sample: dict, conditions: MapPrediction):
+    def frame_points(self, sample: dict, conditions: MapPrediction,
+                     matches: Optional[InstanceMatches] = None):
         """The max-density points of a frame's labelled rays.
 
         Args:
             sample (dict): the frame (sample contract, 2D labels loaded).
             conditions (MapPrediction): its kept predictions.
+            matches (InstanceMatches, optional): their matches (the 2D
+                instance of each kept prediction, for ``'instance'``;
+                None: no instances, every sample counts).
 
         Returns:
             tuple: ``points`` (M', 3) ego frame, metres, ``classes`` (M',)
@@ -144,16 +158,29 @@ class NeRFLabeler(BaseLabelGenerator):
         """
         rays = self.frame_rays(sample)
         nerf = self.nerf
-        renderings = nerf.render_chunked(
-            torch.as_tensor(rays.origins, dtype=torch.float32,
-                            device=nerf.device),
-            torch.as_tensor(rays.directions, dtype=torch.float32,
-                            device=nerf.device),
-            torch.zeros(len(rays), dtype=torch.long, device=nerf.device),
-            nerf.neural_points([conditions]))
-        depth = (renderings.max_density_depth if self.select == 'density'
-                 else renderings.max_weight_depth).numpy()
-        ok = renderings.max_density.numpy() >= self.min_density
+        device = nerf.device
+        args = (torch.as_tensor(rays.origins, dtype=torch.float32,
+                                device=device),
+                torch.as_tensor(rays.directions, dtype=torch.float32,
+                                device=device),
+                torch.zeros(len(rays), dtype=torch.long, device=device),
+                nerf.neural_points([conditions]))
+        if self.select == 'instance':
+            owners = (matches.instances if matches is not None else
+                      np.full(len(conditions.elements), NO_INSTANCE))
+            matched = owners[owners != NO_INSTANCE]
+            groups = np.where(np.isin(rays.instances, matched),
+                              rays.instances, -1)
+            best, depth = nerf.densest_in_groups(
+                *args, torch.as_tensor(groups, device=device),
+                torch.as_tensor(owners, device=device)[args[3].elements])
+        else:
+            renderings = nerf.render_chunked(*args)
+            best = renderings.max_density
+            depth = (renderings.max_density_depth if self.select == 'density'
+                     else renderings.max_weight_depth)
+        depth = depth.numpy()
+        ok = best.numpy() >= self.min_density
         points = rays.origins + depth[:, None] * rays.directions
         return points[ok], rays.classes[ok], rays.instances[ok], rays
 
@@ -173,8 +200,8 @@ class NeRFLabeler(BaseLabelGenerator):
         Returns:
             MapElements: (N, P, 3) ego frame, no scores.
         """
-        points, classes, instances, rays = self.frame_points(sample,
-                                                             conditions)
+        points, classes, instances, rays = self.frame_points(
+            sample, conditions, matches)
         seen = np.unique(rays.instances)
         empty = np.setdiff1d(seen, instances)
         self.stats['frames'] += 1

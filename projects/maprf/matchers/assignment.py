@@ -1,7 +1,8 @@
 """The matchers' shared pieces (pure functions): the focal class cost of
 scored predictions against target classes, a Hungarian assignment that
-refuses NaN or infinite costs clearly, and the gated matches of an
-assignment."""
+refuses NaN or infinite costs clearly, the gated matches of an
+assignment, and the extra matches of targets that may explain several
+predictions."""
 from typing import Tuple
 
 import numpy as np
@@ -9,7 +10,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..structures import InstanceMatches
 
-__all__ = ['focal_class_cost', 'hungarian', 'gated_matches']
+__all__ = ['focal_class_cost', 'hungarian', 'gated_matches', 'shared_matches']
 
 
 def focal_class_cost(scores: np.ndarray, labels: np.ndarray,
@@ -107,3 +108,37 @@ def gated_matches(token: str, num_predictions: int, candidates: np.ndarray,
         targets[cols], orders[rows, cols],
         class_cost[rows, cols] + weighted[rows, cols],
         class_cost[rows, cols], weighted[rows, cols])
+
+
+def shared_matches(geometric_cost: np.ndarray, allowed: np.ndarray,
+                   assigned: np.ndarray,
+                   max_geometric_cost: float) -> Tuple[np.ndarray, np.ndarray]:
+    """Matches beside a one-to-one assignment, for targets that may explain
+    several predictions (a 2D instance whose rays show several map
+    elements, e.g. a road-boundary ring clipped into pieces).
+
+    Every candidate the assignment left out goes to its geometrically
+    cheapest allowed target, if that cost is within the gate.
+
+    Args:
+        geometric_cost (ndarray): (N, G) unweighted geometric costs,
+            metres.
+        allowed (ndarray): (N, G) bool, the pairs that may be shared
+            (e.g. a shared class on both sides).
+        assigned (ndarray): (K,) int64 the candidates (rows) the
+            assignment kept.
+        max_geometric_cost (float): the gate, metres.
+
+    Returns:
+        tuple: ``rows`` and ``cols`` (E,) int64 of the extra pairs, rows
+        ascending and none of them in ``assigned``.
+    """
+    cost = np.where(allowed, geometric_cost, np.inf)
+    cost[np.asarray(assigned, np.int64)] = np.inf
+    if cost.size == 0:
+        empty = np.zeros(0, np.int64)
+        return empty, empty
+    cols = cost.argmin(1)
+    rows = np.flatnonzero(cost[np.arange(len(cost)), cols]
+                          <= max_geometric_cost)
+    return rows.astype(np.int64), cols[rows].astype(np.int64)

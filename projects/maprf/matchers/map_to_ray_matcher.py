@@ -6,7 +6,7 @@ import numpy as np
 from ..registry import MATCHERS
 from ..structures import (MAP_CLASSES, InstanceMatches, LabelledRays,
                           MapElements, MapPrediction)
-from .assignment import focal_class_cost, gated_matches
+from .assignment import focal_class_cost, gated_matches, shared_matches
 from .base_matcher import BaseMatcher
 from .map_to_ray_cost import map_to_ray_cost
 from .ray_groups import RayGroups
@@ -41,6 +41,12 @@ class MapToRayMatcher(BaseMatcher):
         max_geometric_cost (float): the gate, metres (unweighted).
         min_score (float): predictions below this score are not matched.
         max_rays (int): rays per group (evenly spaced over its pixels).
+        fine_rays (int, optional): rays per group for the refined costs
+            (None: no refinement).
+        refine_below (float): pairs whose cost on ``max_rays`` is at most
+            this are refined, metres.
+        shared_classes (Sequence[int]): classes whose 2D instances may
+            explain several predictions.
         closed_classes (Sequence[int]): classes of closed rings.
         alpha (float): focal alpha.
         gamma (float): focal gamma.
@@ -52,6 +58,10 @@ class MapToRayMatcher(BaseMatcher):
                  max_geometric_cost: float = 1.0,
                  min_score: float = 0.1,
                  max_rays: int = 64,
+                 fine_rays: Optional[int] = 512,
+                 refine_below: float = 3.0,
+                 shared_classes: Sequence[int] = (
+                     MAP_CLASSES.index('boundary'), ),
                  closed_classes: Sequence[int] = (
                      MAP_CLASSES.index('ped_crossing'), ),
                  alpha: float = 0.25,
@@ -59,11 +69,17 @@ class MapToRayMatcher(BaseMatcher):
         if max_rays < 1 or max_geometric_cost <= 0:
             raise ValueError(f'max_rays must be >= 1 and max_geometric_cost '
                              f'> 0, got {max_rays} and {max_geometric_cost}')
+        if fine_rays is not None and fine_rays < 1:
+            raise ValueError(f'fine_rays must be >= 1 or None, got '
+                             f'{fine_rays}')
         self.class_weight = class_weight
         self.geometric_weight = geometric_weight
         self.max_geometric_cost = max_geometric_cost
         self.min_score = min_score
         self.max_rays = max_rays
+        self.fine_rays = fine_rays
+        self.refine_below = refine_below
+        self.shared_classes = tuple(int(c) for c in shared_classes)
         self.closed_classes = tuple(int(c) for c in closed_classes)
         self.alpha = alpha
         self.gamma = gamma
@@ -75,6 +91,8 @@ class MapToRayMatcher(BaseMatcher):
                     geometric_weight=self.geometric_weight,
                     max_geometric_cost=self.max_geometric_cost,
                     min_score=self.min_score, max_rays=self.max_rays,
+                    fine_rays=self.fine_rays, refine_below=self.refine_below,
+                    shared_classes=list(self.shared_classes),
                     closed_classes=list(self.closed_classes),
                     alpha=self.alpha, gamma=self.gamma)
 
@@ -103,12 +121,51 @@ class MapToRayMatcher(BaseMatcher):
         if elements.dims != 3:
             raise ValueError(f'{prediction.token}: Map-to-Ray Matching '
                              'needs 3D predictions')
-        geometric, order = map_to_ray_cost(elements.points[candidates],
-                                           groups, self.closed_classes)
+        points = elements.points[candidates]
+        geometric, order = map_to_ray_cost(points, groups,
+                                           self.closed_classes)
+        if self.fine_rays is not None and self.fine_rays > self.max_rays:
+            self._refine(points, rays, geometric, order)
+        labels = elements.labels[candidates]
         classes = self.class_weight * focal_class_cost(
-            elements.scores[candidates], elements.labels[candidates],
-            groups.labels, self.alpha, self.gamma)
-        return gated_matches(prediction.token, len(elements), candidates,
-                             classes, geometric, order, groups.instances,
-                             groups.instances, self.geometric_weight,
-                             self.max_geometric_cost, 'MapToRayMatcher')
+            elements.scores[candidates], labels, groups.labels, self.alpha,
+            self.gamma)
+        matches = gated_matches(prediction.token, len(elements), candidates,
+                                classes, geometric, order, groups.instances,
+                                groups.instances, self.geometric_weight,
+                                self.max_geometric_cost, 'MapToRayMatcher')
+        allowed = ((labels[:, None] == groups.labels[None])
+                   & np.isin(groups.labels, self.shared_classes)[None])
+        rows, cols = shared_matches(
+            geometric, allowed, np.flatnonzero(np.isin(candidates,
+                                                       matches.kept)),
+            self.max_geometric_cost)
+        if not len(rows):
+            return matches
+        weighted = self.geometric_weight * geometric[rows, cols]
+        return InstanceMatches.concatenate([matches, InstanceMatches(
+            prediction.token, len(elements), candidates[rows],
+            groups.instances[cols], groups.instances[cols],
+            order[rows, cols], classes[rows, cols] + weighted,
+            classes[rows, cols], weighted)])
+
+    def _refine(self, points, rays, geometric, order):
+        """Costs again, in place, on ``fine_rays`` rays per group, the
+        pairs whose cost is at most ``refine_below`` (group by group, only
+        the predictions near each)."""
+        near = geometric <= self.refine_below
+        cols = np.flatnonzero(near.any(0))
+        if not len(cols):
+            return
+        fine = RayGroups.from_rays(rays, self.fine_rays)
+        for g in cols:
+            rows = np.flatnonzero(near[:, g])
+            count = int(fine.valid[g].sum())
+            group = RayGroups(fine.instances[g:g + 1], fine.labels[g:g + 1],
+                              fine.origins[g:g + 1, :count],
+                              fine.directions[g:g + 1, :count],
+                              fine.valid[g:g + 1, :count])
+            cost, best = map_to_ray_cost(points[rows], group,
+                                         self.closed_classes)
+            geometric[rows, g] = cost[:, 0]
+            order[rows, g] = best[:, 0]

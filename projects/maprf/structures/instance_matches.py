@@ -84,6 +84,20 @@ class InstanceMatches:
                    np.full(len(kept), NO_INSTANCE), none, none, costs, costs,
                    np.zeros(len(kept)))
 
+    @classmethod
+    def concatenate(cls, parts) -> 'InstanceMatches':
+        """The matches of several parts of one frame's matching, in order
+        (the parts share the token and the predictions; kept indices stay
+        distinct)."""
+        first = parts[0]
+        if any(p.token != first.token
+               or p.num_predictions != first.num_predictions for p in parts):
+            raise ValueError(f'{first.token}: matches of different frames '
+                             'or predictions cannot be concatenated')
+        return cls(first.token, first.num_predictions, *[
+            np.concatenate([getattr(p, name) for p in parts])
+            for name in _ARRAYS])
+
     def select(self, prediction: MapPrediction) -> MapPrediction:
         """The kept elements of the frame's prediction (and their
         features), in match order.

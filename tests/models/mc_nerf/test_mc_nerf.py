@@ -113,3 +113,41 @@ def test_density_prior_peaks_where_the_ray_meets_the_prediction():
     assert np.abs(heights).max() < 0.15
     with pytest.raises(ValueError, match='prior_width'):
         small_nerf(prior_width=0.0)
+
+
+def test_densest_sample_of_a_group_keeps_to_its_own_element():
+    # two bars across a ray, 5 m and 10 m ahead; the prior makes both
+    # equally dense where the ray meets them: the ray's own group decides
+    torch.manual_seed(0)
+    nerf = small_nerf(radius=1.0, prior_width=0.2)
+    bars = np.stack([np.linspace([5.0, -1.0, 0.0], [5.0, 1.0, 0.0], 20),
+                     np.linspace([10.0, -1.0, 0.0], [10.0, 1.0, 0.0], 20)])
+    prediction = MapPrediction('s/000', MapElements([0, 0], bars,
+                                                    [0.9, 0.9]),
+                               np.ones((2, 16), np.float32))
+    points = nerf.neural_points([prediction])
+    origins = torch.zeros(3, 3)
+    directions = torch.tensor([[1.0, 0.0, 0.0]]).repeat(3, 1)
+    frames = torch.zeros(3, dtype=torch.long)
+    point_groups = torch.tensor([7, 9])[points.elements]
+    density, depth = nerf.densest_in_groups(
+        origins, directions, frames, points, torch.tensor([7, 9, 4]),
+        point_groups)
+    assert abs(depth[0] - 5.0) < 0.35 and abs(depth[1] - 10.0) < 0.35
+    assert density[2] == 0 and depth[2] == 0  # a group with no points
+    everything = nerf.render_chunked(origins, directions, frames, points)
+    anyone, _ = nerf.densest_in_groups(origins, directions, frames, points,
+                                       torch.full((3, ), -1), point_groups)
+    torch.testing.assert_close(anyone, everything.max_density)
+
+
+def test_densest_sample_of_a_frame_without_points_is_nothing():
+    nerf = small_nerf()
+    empty = MapPrediction('s/001', MapElements.empty(20, 3, True),
+                          np.zeros((0, 16), np.float32))
+    points = nerf.neural_points([empty])
+    density, depth = nerf.densest_in_groups(
+        torch.zeros(4, 3), torch.tensor([[1.0, 0.0, 0.0]]).repeat(4, 1),
+        torch.zeros(4, dtype=torch.long), points, torch.full((4, ), 3),
+        torch.zeros(0, dtype=torch.long))
+    assert density.tolist() == [0.0] * 4 and depth.tolist() == [0.0] * 4

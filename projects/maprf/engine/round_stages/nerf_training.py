@@ -77,7 +77,7 @@ def training_step(nerf, optimizer, rays: dict,
     optimizer.zero_grad()
     loss.backward()
     optimizer.step()
-    return float(loss)
+    return loss.item()
 
 
 def _draw(pool: LabelledRays, count: Optional[int],

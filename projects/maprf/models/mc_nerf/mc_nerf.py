@@ -128,6 +128,23 @@ class MCNeRF(BaseModule):
         :func:`make_neural_points`)."""
         return make_neural_points(self.field, predictions, self.device)
 
+    def _evaluate(self, origins, directions, frames, points):
+        """The samples of the rays and the field's density, semantic logits
+        and embeddings at them (see :meth:`render`)."""
+        samples = sample_near_points(
+            origins, directions, frames, points.positions, points.frames,
+            points.num_frames, self.near, self.far, self.step, self.radius,
+            self.num_neighbours, self.max_candidates)
+        field = self.field
+        features = field.sample_features(
+            aggregate_neighbours(field, samples, points), samples.positions)
+        offset = None
+        if self.prior_width is not None:
+            offset = -polyline_square_distances(samples, points) / (
+                2 * self.prior_width**2)
+        density, logits, embeddings = field.heads(features, offset)
+        return samples, density, logits, embeddings
+
     def render(self, origins: torch.Tensor, directions: torch.Tensor,
                frames: torch.Tensor,
                points: NeuralPoints) -> RayRenderings:
@@ -143,18 +160,8 @@ class MCNeRF(BaseModule):
         Returns:
             RayRenderings (attached to the graph)
         """
-        samples = sample_near_points(
-            origins, directions, frames, points.positions, points.frames,
-            points.num_frames, self.near, self.far, self.step, self.radius,
-            self.num_neighbours, self.max_candidates)
-        field = self.field
-        features = field.sample_features(
-            aggregate_neighbours(field, samples, points), samples.positions)
-        offset = None
-        if self.prior_width is not None:
-            offset = -polyline_square_distances(samples, points) / (
-                2 * self.prior_width**2)
-        density, logits, embeddings = field.heads(features, offset)
+        samples, density, logits, embeddings = self._evaluate(
+            origins, directions, frames, points)
         weights, opacity = render_weights(density, samples.rays,
                                           samples.num_rays, self.step)
         max_density, density_depth = ray_argmax_depth(
@@ -181,6 +188,52 @@ class MCNeRF(BaseModule):
                         frames[s:s + self.chunk_rays], points).detach()
             for s in range(0, max(len(origins), 1), self.chunk_rays)
         ])
+
+    @torch.no_grad()
+    def densest_in_groups(self, origins: torch.Tensor,
+                          directions: torch.Tensor, frames: torch.Tensor,
+                          points: NeuralPoints, ray_groups: torch.Tensor,
+                          point_groups: torch.Tensor):
+        """Per ray the largest density, and its depth, among the samples
+        whose nearest neural point is of the ray's group (e.g. the ray's
+        2D instance and the predictions matched to it; a ray of group -1
+        takes every sample, as :meth:`render` does), ``chunk_rays`` rays
+        at a time, without gradients.
+
+        Args:
+            origins (Tensor): (M, 3) ray origins, each in its frame's ego
+                frame, metres.
+            directions (Tensor): (M, 3) unit directions.
+            frames (Tensor): (M,) int64 each ray's frame in ``points``.
+            points (NeuralPoints): the frames' neural points.
+            ray_groups (Tensor): (M,) int64 each ray's group, -1: none.
+            point_groups (Tensor): (Np,) int64 each neural point's group
+                (>= 0).
+
+        Returns:
+            tuple: ``max_density`` (M,) 1/m and ``depth`` (M,) metres, on
+            the CPU; both 0 for a ray with no sample of its group.
+        """
+        densities, depths = [], []
+        for s in range(0, len(origins), self.chunk_rays):
+            sl = slice(s, s + self.chunk_rays)
+            samples, density, _, _ = self._evaluate(
+                origins[sl], directions[sl], frames[sl], points)
+            if not len(samples):  # no ray near a neural point
+                densities.append(torch.zeros(samples.num_rays))
+                depths.append(torch.zeros(samples.num_rays))
+                continue
+            group = ray_groups[sl][samples.rays]
+            own = (group < 0) | (point_groups[samples.neighbours[:, 0]]
+                                 == group)
+            best, depth = ray_argmax_depth(density[own], samples.depths[own],
+                                           samples.rays[own],
+                                           samples.num_rays)
+            densities.append(best.cpu())
+            depths.append(depth.cpu())
+        if not densities:
+            return torch.zeros(0), torch.zeros(0)
+        return torch.cat(densities), torch.cat(depths)
 
     def render_camera(self, K: torch.Tensor, cam2ego: torch.Tensor,
                       height: int, width: int,

@@ -1,0 +1,158 @@
+"""One self-training round with the training split's GT elements standing
+in for the map model's predictions: what the matcher, the MC-NeRF and the
+labeler give from conditions of known quality (an analysis tool: it reads
+the 3D GT, which no training path does).
+
+    python tools/nerf_oracle.py --config MAP_CONFIG --out LABELS.json
+        [--offset-xy S] [--offset-z S] [--drop F] [--feature-dims C]
+        [--cfg-options KEY=VALUE ...]
+    python tools/eval_map.py LABELS.json DIR/gt/train.json --dims 3
+
+The round is :class:`SelfTrainingRound` with MAP_CONFIG's
+``self_training`` section (default
+``configs/_base_/self_training/mc_nerf_cpu.py``), its predict stage
+replaced: every frame's GT elements (score 1), each moved by one random
+offset (normal, ``--offset-xy`` metres in x and y, ``--offset-z`` in z)
+and dropped with probability ``--drop``; instance features are a fixed
+random vector per class plus per-element noise (std 0.1), so the field
+tells the classes apart but not the elements. Stage outputs are kept in
+``LABELS.json.round/`` and reused by a run with the same settings, as in
+``tools/make_labels.py nerf``; docs/benchmarks.md ("Self-training: one
+round") has the measured rows.
+"""
+import argparse
+import json
+import os.path as osp
+import sys
+import time
+
+import numpy as np
+from mmengine.config import Config, DictAction
+from mmengine.registry import init_default_scope
+
+from projects.maprf.engine import SelfTrainingRound
+from projects.maprf.structures import (MAP_CLASSES, MapElements,
+                                       MapPrediction, dump_predictions,
+                                       load_map_json)
+
+SELF_TRAINING = osp.normpath(osp.join(
+    osp.dirname(osp.abspath(__file__)), '..', 'configs', '_base_',
+    'self_training', 'mc_nerf_cpu.py'))
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--config', required=True,
+                        help='a map config (its training dataset)')
+    parser.add_argument('--out', required=True, help='the label set')
+    parser.add_argument('--offset-xy', type=float, default=0.0,
+                        help="std of each element's x and y offset, metres")
+    parser.add_argument('--offset-z', type=float, default=0.0,
+                        help="std of each element's z offset, metres")
+    parser.add_argument('--drop', type=float, default=0.0,
+                        help='probability that an element is left out')
+    parser.add_argument('--feature-dims', type=int, default=32)
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--cfg-options', nargs='+', action=DictAction,
+                        default={})
+    parser.add_argument('--quiet', action='store_true')
+    return parser.parse_args(argv)
+
+
+def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
+                   drop=0.0, feature_dims=32, seed=0):
+    """The GT elements of every frame as predictions (see the module's
+    description).
+
+    Args:
+        gt (MapJSON): the split's GT.
+        data_list (list[dict]): the frames' infos (``token``).
+        num_points (int): P.
+        offset_xy (float): std of each element's x and y offset, metres.
+        offset_z (float): std of each element's z offset, metres.
+        drop (float): probability of leaving an element out.
+        feature_dims (int): C of the instance features.
+        seed (int): the random seed.
+
+    Returns:
+        list[MapPrediction]: one per frame, scores 1, (N, P, 3) ego frame.
+    """
+    rng = np.random.default_rng(seed)
+    per_class = rng.normal(size=(len(MAP_CLASSES), feature_dims)).astype(
+        np.float32)
+    out = []
+    for info in data_list:
+        token = info['token']
+        if token not in gt.samples:
+            raise ValueError(f'{token}: not in the GT file')
+        elements = gt.samples[token].to_elements(num_points)
+        keep = rng.random(len(elements)) >= drop
+        points = elements.points.copy()
+        if offset_xy:
+            points[..., :2] += rng.normal(scale=offset_xy,
+                                          size=(len(points), 1, 2))
+        if offset_z:
+            points[..., 2] += rng.normal(scale=offset_z,
+                                         size=(len(points), 1))
+        points = points[keep]
+        labels = elements.labels[keep]
+        features = per_class[labels] + 0.1 * rng.normal(
+            size=(len(labels), feature_dims)).astype(np.float32)
+        out.append(MapPrediction(token, MapElements(
+            labels, points, np.ones(len(labels), np.float32)), features))
+    return out
+
+
+class OracleRound(SelfTrainingRound):
+    """A round whose predictions are the GT elements (``oracle``: the
+    arguments of :func:`gt_predictions` but the GT and frames)."""
+
+    def __init__(self, cfg, out, oracle, gt_file, progress=True):
+        super().__init__(cfg, checkpoint='', out=out, progress=progress)
+        self.oracle = oracle
+        self.gt_file = gt_file
+
+    def predict(self) -> dict:
+        settings = dict(checkpoint=osp.abspath(self.gt_file),
+                        checkpoint_digest='gt', oracle=self.oracle,
+                        data=self.data)
+        if self.stages.done('predict', settings) is None:
+            start = time.perf_counter()
+            predictions = gt_predictions(
+                load_map_json(self.gt_file), self.frames.data_list,
+                self.frames.num_points, **self.oracle)
+            dump_predictions(self.stages.path('predictions.json'),
+                             predictions, meta=dict(oracle=self.oracle))
+            self.stages.finish('predict', settings,
+                               ['predictions.json',
+                                'predictions.features.npz'],
+                               self._timed('predict', dict(
+                                   frames=len(predictions)), start))
+        return settings
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        cfg = Config.fromfile(args.config)
+        if 'self_training' not in cfg:
+            section = Config.fromfile(SELF_TRAINING).self_training
+            cfg.merge_from_dict(dict(self_training=section.to_dict()))
+        cfg.merge_from_dict(args.cfg_options)
+        init_default_scope(cfg.get('default_scope', 'maprf'))
+        dataset = cfg.train_dataloader.dataset
+        gt_file = osp.join(dataset.data_root, 'gt', 'train.json')
+        oracle = dict(offset_xy=args.offset_xy, offset_z=args.offset_z,
+                      drop=args.drop, feature_dims=args.feature_dims,
+                      seed=args.seed)
+        report = OracleRound(cfg, args.out, oracle, gt_file,
+                             not args.quiet).run()
+    except (TypeError, KeyError, ValueError, FileNotFoundError) as e:
+        sys.exit(f'error: {e}')
+    print(json.dumps(report))
+    print(f'written: {args.out}; its quality: python tools/eval_map.py '
+          f'{args.out} {gt_file} --dims 3')
+
+
+if __name__ == '__main__':
+    main()
