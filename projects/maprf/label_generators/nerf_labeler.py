@@ -12,9 +12,9 @@ predictions) and the sample of largest density becomes a 3D point:
   sample, as ``'density'`` does. A ray that passes near another element
   (a divider's ray over a boundary) then keeps to its own element;
 - ``'density'``: of all the ray's samples (the paper's choice);
-- ``'weight'``: the largest compositing weight instead;
+- ``'weight'``: the largest compositing weight instead.
 
- points are grouped by the pixels' instance ids and fitted into map
+Points are grouped by the pixels' instance ids and fitted into map
 elements with the polyline fitting of the IPM labels
 (:func:`fit_instances`: thinning, ordered curves or a crossing polygon,
 clipping to the perception range, resampling).
