@@ -6,9 +6,9 @@
 # spaced labelled rays per frame. F1's offsets are held to 1 cm: with the
 # GT elements as conditions, one CPU epoch of F1 moved the neural points
 # away from the truth (pseudo labels 0.617 untrained, 0.356 trained with
-# offsets up to 1 m, 0.622 with 1 cm). A round of the default world took
-# 16 minutes on 2 cores (aim 10). Measurements: docs/benchmarks.md
-# ("Self-training: one round").
+# offsets up to 1 m, 0.622 with 1 cm). A round's stages on the default world
+# took 30 minutes on 2 cores (aim 10). Measurements: docs/benchmarks.md
+# ("Self-training: one round", "Self-training: the loop").
 self_training = dict(
     matcher=dict(type='MapToRayMatcher'),
     rays=dict(aux_offsets=[-2.0, 2.0], labelled=512, background=512),

@@ -151,3 +151,35 @@ def test_densest_sample_of_a_frame_without_points_is_nothing():
         torch.zeros(4, dtype=torch.long), points, torch.full((4, ), 3),
         torch.zeros(0, dtype=torch.long))
     assert density.tolist() == [0.0] * 4 and depth.tolist() == [0.0] * 4
+
+
+def test_densest_in_groups_equals_the_masked_evaluation_of_every_sample():
+    # the field runs only at the samples of each ray's group: the same
+    # maxima as evaluating every sample and masking afterwards
+    torch.manual_seed(0)
+    nerf = small_nerf(radius=1.5, prior_width=0.3)
+    rays = height_scene(labelled=30, background=10)
+    origins, directions, frames = tensors(rays)
+    second = wrong_height_prediction()
+    second.elements.points[..., 1] += 1.0  # a neighbour within the radius
+    prediction = MapPrediction('s/000', MapElements(
+        np.concatenate([wrong_height_prediction().elements.labels,
+                        second.elements.labels]),
+        np.concatenate([wrong_height_prediction().elements.points,
+                        second.elements.points]), [0.9, 0.9]),
+        np.ones((2, 16), np.float32))
+    points = nerf.neural_points([prediction])
+    point_groups = torch.tensor([3, 5])[points.elements]
+    ray_groups = torch.tensor([3, 5, -1])[torch.arange(len(rays)) % 3]
+    density, depth = nerf.densest_in_groups(origins, directions, frames,
+                                            points, ray_groups, point_groups)
+    with torch.no_grad():
+        samples, every, _, _ = nerf._evaluate(origins, directions, frames,
+                                              points)
+    group = ray_groups[samples.rays]
+    own = (group < 0) | (point_groups[samples.neighbours[:, 0]] == group)
+    assert 0 < own.sum() < len(samples)  # the masks differ from everything
+    best = torch.zeros(len(rays)).scatter_reduce_(
+        0, samples.rays[own], every[own], 'amax', include_self=False)
+    torch.testing.assert_close(density, best)
+    assert (depth[density == 0] == 0).all()

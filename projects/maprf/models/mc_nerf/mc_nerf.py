@@ -14,7 +14,7 @@ from .nerf_losses import discriminative_loss, rendered_focal_loss
 from .neural_points import NeuralPoints, make_neural_points
 from .point_aggregation import (aggregate_neighbours,
                                 polyline_square_distances)
-from .ray_sampler import sample_near_points
+from .ray_sampler import RaySamples, sample_near_points
 from .renderers import ray_argmax_depth, render_values, render_weights
 
 __all__ = ['MCNeRF']
@@ -128,13 +128,16 @@ class MCNeRF(BaseModule):
         :func:`make_neural_points`)."""
         return make_neural_points(self.field, predictions, self.device)
 
-    def _evaluate(self, origins, directions, frames, points):
-        """The samples of the rays and the field's density, semantic logits
-        and embeddings at them (see :meth:`render`)."""
-        samples = sample_near_points(
+    def _sample(self, origins, directions, frames, points) -> RaySamples:
+        """The rays' samples near neural points (see :meth:`render`)."""
+        return sample_near_points(
             origins, directions, frames, points.positions, points.frames,
             points.num_frames, self.near, self.far, self.step, self.radius,
             self.num_neighbours, self.max_candidates)
+
+    def _field_at(self, samples: RaySamples, points: NeuralPoints):
+        """The field's density (S,), semantic logits and embeddings at the
+        samples."""
         field = self.field
         features = field.sample_features(
             aggregate_neighbours(field, samples, points), samples.positions)
@@ -142,8 +145,13 @@ class MCNeRF(BaseModule):
         if self.prior_width is not None:
             offset = -polyline_square_distances(samples, points) / (
                 2 * self.prior_width**2)
-        density, logits, embeddings = field.heads(features, offset)
-        return samples, density, logits, embeddings
+        return field.heads(features, offset)
+
+    def _evaluate(self, origins, directions, frames, points):
+        """The samples of the rays and the field's density, semantic logits
+        and embeddings at them (see :meth:`render`)."""
+        samples = self._sample(origins, directions, frames, points)
+        return (samples, *self._field_at(samples, points))
 
     def render(self, origins: torch.Tensor, directions: torch.Tensor,
                frames: torch.Tensor,
@@ -217,18 +225,19 @@ class MCNeRF(BaseModule):
         densities, depths = [], []
         for s in range(0, len(origins), self.chunk_rays):
             sl = slice(s, s + self.chunk_rays)
-            samples, density, _, _ = self._evaluate(
-                origins[sl], directions[sl], frames[sl], points)
-            if not len(samples):  # no ray near a neural point
+            samples = self._sample(origins[sl], directions[sl], frames[sl],
+                                   points)
+            if len(samples):  # the field only at samples of the ray's group
+                group = ray_groups[sl][samples.rays]
+                samples = samples.select((group < 0) | (
+                    point_groups[samples.neighbours[:, 0]] == group))
+            if not len(samples):  # no ray near a neural point of its group
                 densities.append(torch.zeros(samples.num_rays))
                 depths.append(torch.zeros(samples.num_rays))
                 continue
-            group = ray_groups[sl][samples.rays]
-            own = (group < 0) | (point_groups[samples.neighbours[:, 0]]
-                                 == group)
-            best, depth = ray_argmax_depth(density[own], samples.depths[own],
-                                           samples.rays[own],
-                                           samples.num_rays)
+            density = self._field_at(samples, points)[0]
+            best, depth = ray_argmax_depth(density, samples.depths,
+                                           samples.rays, samples.num_rays)
             densities.append(best.cpu())
             depths.append(depth.cpu())
         if not densities:

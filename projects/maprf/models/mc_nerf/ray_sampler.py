@@ -49,6 +49,13 @@ class RaySamples:
     def __len__(self) -> int:
         return len(self.rays)
 
+    def select(self, keep: torch.Tensor) -> 'RaySamples':
+        """The samples a (S,) bool mask keeps (rays and their number
+        unchanged)."""
+        return RaySamples(self.positions[keep], self.depths[keep],
+                          self.rays[keep], self.neighbours[keep],
+                          self.num_rays)
+
 
 def _frame_table(point_frames, num_frames):
     """(B, Np_max) point indices of each frame, -1 padded."""
