@@ -1,5 +1,6 @@
 """SelfTrainingHook's rounds and its checks of the run's config (the loop
 itself runs in tests/tools/test_train_maprf.py)."""
+import json
 from types import SimpleNamespace
 
 import pytest
@@ -43,3 +44,29 @@ def test_config_checks():
         hook.before_run(_runner(14, self_training=False))
     with pytest.raises(ValueError, match='rounds >= 0'):
         SelfTrainingHook(rounds=-1)
+
+
+def test_resumed_rounds_keep_their_label_sets_in_the_report(tmp_path):
+    """A run resumed from a round's last checkpoint, which is saved before
+    that round's validation completes its entry, still reports the label
+    set of every round."""
+    work = str(tmp_path)
+    runner = _runner(4, label_file=str(tmp_path / 'ipm.json'))
+    runner.work_dir, runner._resume, runner.epoch = work, True, 3
+    hook = SelfTrainingHook(rounds=1, first_epochs=2, round_epochs=2)
+    hook.before_run(runner)
+    unreported = dict(label_set=None, val=None, label_quality=None,
+                      seconds={'train': 1.0})
+    round_1 = str(tmp_path / 'self_training' / 'round_1' / 'labels.json')
+    hook.after_load_checkpoint(runner, dict(self_training=dict(
+        round=1, label_sets={'0': str(tmp_path / 'ipm.json'), '1': round_1},
+        entries={str(r): dict(unreported, round=r,
+                              checkpoint=f'self_training/round_{r}/map.pth')
+                 for r in (0, 1)})))
+    runner.epoch = 4
+    hook.before_val_epoch(runner)
+    hook.after_val_epoch(runner, {})
+    with open(tmp_path / 'self_training' / 'report.json') as f:
+        rounds = json.load(f)['rounds']
+    assert [r['label_set'] for r in rounds] == [
+        'ipm.json', 'self_training/round_1/labels.json']

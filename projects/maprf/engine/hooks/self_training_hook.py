@@ -225,8 +225,11 @@ class SelfTrainingHook(Hook):
         visualizer's scalars."""
         r = self.round
         entry = self._entry(r)
-        entry['label_set'] = osp.relpath(self.label_sets[r],
-                                         runner.work_dir)
+        # every round's, also those restored from a checkpoint saved
+        # before that round's report was written
+        for k, done in self.entries.items():
+            done['label_set'] = osp.relpath(self.label_sets[k],
+                                            runner.work_dir)
         entry['val'] = val_scores(metrics, prefix=self.metric_prefix) \
             if metrics is not None else None
         rank, _ = process_rank()
