@@ -1,13 +1,14 @@
 """ThreadGovernor: torch's thread count follows the cores that other
 processes use, measured from a (here generated) /proc/stat."""
 import os
+import threading
 
 import pytest
 import torch
 
 from projects.maprf.utils import thread_governor
 from projects.maprf.utils.thread_governor import (ThreadGovernor,
-                                                  busy_seconds,
+                                                  busy_seconds, process_cpus,
                                                   threads_for_load)
 
 HZ = os.sysconf('SC_CLK_TCK')
@@ -113,3 +114,27 @@ def test_governor_does_nothing_without_proc_stat(tmp_path, monkeypatch):
         machine.run(2.0, own_cores=0.5, other_cores=2.0)
         assert governor.step() == 2
     assert machine.calls == []
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason='needs 2 cores')
+def test_governor_counts_the_cores_of_every_thread():
+    # OMP_PROC_BIND binds the main thread to one core and torch's other
+    # threads to the others: the process still has all of them
+    cores = os.sched_getaffinity(0)
+    started, stop = threading.Event(), threading.Event()
+    worker = threading.Thread(target=lambda: (started.set(), stop.wait()))
+    worker.start()
+    started.wait()
+    try:
+        os.sched_setaffinity(0, {min(cores)})
+        assert process_cpus() == cores
+        assert ThreadGovernor().cpus == sorted(cores)
+    finally:
+        os.sched_setaffinity(0, cores)
+        stop.set()
+        worker.join()
+
+
+def test_process_cpus_without_the_task_folder(tmp_path):
+    assert process_cpus(str(tmp_path / 'no_tasks')) == \
+        os.sched_getaffinity(0)

@@ -11,6 +11,12 @@ every ``interval`` seconds, how many cores other processes used (Linux
 ``/proc/stat``, the cores this process may run on, less this process's own
 CPU time) and sets ``torch.set_num_threads`` to the cores left, between 1
 and the thread count torch started with.
+
+The cores this process may run on are those of any of its threads: with
+``OMP_PROC_BIND`` OpenMP binds every thread of torch to one core, the
+main thread included, and the main thread's core alone would make a
+process that ran one single-threaded second (an evaluation) look like a
+1-core process for the rest of its run.
 """
 import os
 import time
@@ -18,9 +24,10 @@ from typing import Optional, Sequence
 
 import torch
 
-__all__ = ['ThreadGovernor', 'threads_for_load']
+__all__ = ['ThreadGovernor', 'process_cpus', 'threads_for_load']
 
 _STAT = '/proc/stat'
+_TASKS = '/proc/self/task'
 # /proc/stat columns: user nice system idle iowait irq softirq steal ...
 _IDLE_COLUMNS = (3, 4)
 
@@ -66,6 +73,30 @@ def busy_seconds(cpus: Sequence[int], stat: str = _STAT) -> Optional[float]:
     return ticks / os.sysconf('SC_CLK_TCK')
 
 
+def process_cpus(tasks: str = _TASKS) -> set:
+    """The cores any thread of this process may run on (the union of the
+    threads' affinity masks; the calling thread's mask where ``tasks``
+    cannot be read).
+
+    Args:
+        tasks (str): the folder of this process's thread ids.
+
+    Returns:
+        set: core ids.
+    """
+    cpus = set(os.sched_getaffinity(0))
+    try:
+        tids = os.listdir(tasks)
+    except OSError:
+        return cpus
+    for tid in tids:
+        try:
+            cpus |= os.sched_getaffinity(int(tid))
+        except OSError:  # the thread ended since the listing
+            continue
+    return cpus
+
+
 def _own_seconds() -> float:
     """CPU seconds of this process (all its threads)."""
     times = os.times()
@@ -92,7 +123,7 @@ class ThreadGovernor:
         self.max_threads = max_threads or torch.get_num_threads()
         self.interval = interval
         self.stat = stat
-        self.cpus = sorted(os.sched_getaffinity(0))
+        self.cpus = sorted(process_cpus())
         self._last = None
 
     def step(self) -> int:
