@@ -37,3 +37,28 @@ def nuscenes_root(tmp_path_factory):
     one-north map expansion (``tests/nuscenes_layout.py``)."""
     from nuscenes_layout import make_nuscenes_root
     return make_nuscenes_root(tmp_path_factory.mktemp('nuscenes_root'))
+
+
+@pytest.fixture(scope='session')
+def round_inputs(tmp_path_factory, repo_root):
+    """Inputs of a self-training round: a one-scene hilly world of 20
+    frames without its GT, and map-model weights (the tiny MapQR's
+    initialisation: what is tested is the round, not the model)."""
+    import shutil
+
+    import torch
+    from mmengine.config import Config
+
+    from projects.maprf.datasets import SyntheticMapDataset
+    from projects.maprf.registry import MODELS
+    base = tmp_path_factory.mktemp('nerf_round')
+    root = str(base / 'world')
+    SyntheticMapDataset(root, 'train', dict(frames=20),
+                        dict(train=1, val=1))
+    shutil.rmtree(osp.join(root, 'gt'))
+    torch.manual_seed(0)
+    model = MODELS.build(Config.fromfile(osp.join(
+        repo_root, 'configs/mapqr/mapqr_tiny_synthetic_ipm.py')).model)
+    checkpoint = str(base / 'round0.pth')
+    torch.save(dict(state_dict=model.state_dict(), meta={}), checkpoint)
+    return root, checkpoint

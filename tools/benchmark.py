@@ -11,6 +11,7 @@
         [--iters 20] [--warmup 5] [--seed 0]
     python tools/benchmark.py busy [--config CFG] [--competitors 1]
         [--frames 40] [--iters 20] [--warmup 5] [--seed 0]
+        [--stage train|nerf] [--no-governor]
 
 eval: Chamfer-AP evaluation (BEV and 3D) of ``--frames`` generated frames,
 each with about 30 GT elements (smooth curves and crossing rings, 20 to 60
@@ -58,7 +59,11 @@ CPU seconds of all the process's threads per iteration.
 busy: the same iterations quiet, then beside ``--competitors`` CPU-bound
 processes that it starts (``python -c 'while True: pass'``) and kills,
 then quiet again: seconds per iteration of each phase, CPU seconds, torch's
-thread count at the end of each, and the busy / quiet ratio.
+thread count at the end of each, and the busy / quiet ratio. ``--stage
+nerf`` times a self-training round's MC-NeRF training instead (the steps
+of :func:`train_nerf` on the scene and conditions of ``nerf``, with a
+thread governor as a round has); ``--no-governor`` leaves torch's threads
+alone (the training hook or the round's governor left out).
 
 nerf: the MC-NeRF of ``--self-training`` (default the CPU section) on one
 generated hilly scene of ``--frames`` frames: training steps of
@@ -74,6 +79,7 @@ overhead at all for sampling, neighbour search, gathering and rendering.
 """
 import argparse
 import json
+import math
 import os
 import platform
 import time
@@ -385,8 +391,9 @@ class _TrainingLoop:
         self.model.init_weights()
         self.model.train()
         self.optim = build_optim_wrapper(self.model, cfg.optim_wrapper)
-        governor = cfg.default_hooks.get('thread_governor')
-        self.hook = HOOKS.build(governor) if governor else None
+        hook = cfg.default_hooks.get('thread_governor')
+        self.governor = HOOKS.build(hook).governor if hook and not getattr(
+            args, 'no_governor', False) else None
         create_synthetic(root, WorldSettings(frames=args.frames),
                          dict(train=1), seed=args.seed, progress=False)
         train = cfg.train_dataloader
@@ -399,7 +406,6 @@ class _TrainingLoop:
                  sampler=dict(type='DefaultSampler', shuffle=True),
                  dataset=dataset), seed=args.seed)
         self.batches = self._batches()
-        self.iteration = 0
 
     def _batches(self):
         while True:
@@ -422,9 +428,8 @@ class _TrainingLoop:
         cpu = sum(os.times()[:2])
         start = clock()
         for _ in range(iters):
-            if self.hook is not None:
-                self.hook.before_train_iter(None, self.iteration)
-            self.iteration += 1
+            if self.governor is not None:
+                self.governor.step()
             t0 = clock()
             data = next(self.batches)
             t1 = clock()
@@ -459,7 +464,7 @@ def bench_train(args):
         loop.time(args.warmup)
         figures.update(loop.time(args.iters))
     figures.update(batch_size=loop.loader.batch_size,
-                   thread_governor=loop.hook is not None)
+                   thread_governor=loop.governor is not None)
     return figures
 
 
@@ -467,11 +472,16 @@ def bench_busy(args):
     import subprocess
     import sys
     import tempfile
-    figures = dict(benchmark='busy', config=args.config, frames=args.frames,
+    figures = dict(benchmark='busy', stage=args.stage, frames=args.frames,
                    iters=args.iters, competitors=args.competitors,
                    max_threads=torch.get_num_threads())
+    if args.stage == 'nerf':
+        figures.update(self_training=args.self_training)
+    else:
+        figures.update(config=args.config)
     with tempfile.TemporaryDirectory() as root:
-        loop = _TrainingLoop(args, root)
+        loop = (_NerfSteps if args.stage == 'nerf' else _TrainingLoop)(
+            args, root)
         loop.time(args.warmup)
         phases = dict(quiet=loop.time(args.iters))
         competitors = [
@@ -491,7 +501,7 @@ def bench_busy(args):
     figures.update(
         ratio=round(phases['busy']['seconds_per_iter'] /
                     phases['quiet']['seconds_per_iter'], 2),
-        thread_governor=loop.hook is not None)
+        thread_governor=loop.governor is not None)
     return figures
 
 def _bare_stack_seconds(shapes, iters, backward=True):
@@ -513,43 +523,96 @@ def _bare_stack_seconds(shapes, iters, backward=True):
     return (time.perf_counter() - start) / iters
 
 
-def bench_nerf(args):
-    import tempfile
+def _nerf_scene(args, root):
+    """The MC-NeRF of ``args.self_training`` (seeded) and one generated
+    hilly scene of ``args.frames`` frames in ``root``: its frames (with 2D
+    labels), their training rays (labelled and background, their own and
+    the auxiliary frames') and conditions (the GT elements with random
+    instance features: speed does not depend on where elements come
+    from).
 
+    Returns:
+        tuple: ``spec`` (the self_training section), ``nerf``, ``frames``
+        (samples), ``pools`` (token -> LabelledRays) and ``conditions``
+        (MapPrediction per frame, in frame order).
+    """
     from mmengine.config import Config
 
     from projects.maprf.datasets import BaseMapDataset
     from projects.maprf.datasets.synthetic import (WorldSettings,
                                                    create_synthetic)
-    from projects.maprf.engine.round_stages import (make_ray_pools,
-                                                    ray_batch, training_step)
-    from projects.maprf.models.mc_nerf import sample_near_points
+    from projects.maprf.engine.round_stages import make_ray_pools
     from projects.maprf.registry import MODELS
-    from projects.maprf.structures import (LabelledRays, MapPrediction,
-                                           load_map_json)
+    from projects.maprf.structures import MapPrediction, load_map_json
     spec = Config.fromfile(args.self_training).self_training
     torch.manual_seed(args.seed)
     nerf = MODELS.build(dict(spec.nerf.to_dict(), instance_dims=64))
     rays_cfg = spec.get('rays', {})
-    batch_frames = spec.nerf_train.get('batch_frames', 8)
-    figures = dict(benchmark='nerf', self_training=args.self_training,
-                   frames=args.frames, batch_frames=batch_frames,
-                   threads=torch.get_num_threads())
     rng = np.random.default_rng(args.seed)
-    with tempfile.TemporaryDirectory() as root:
-        create_synthetic(root, WorldSettings(frames=args.frames),
-                         dict(train=1), seed=args.seed, progress=False)
-        dataset = BaseMapDataset(root, 'infos/train.json', load_images=False)
-        pools = dict(make_ray_pools(
-            dataset, rays_cfg.get('aux_offsets', [-2.0, 2.0]),
-            rays_cfg.get('labelled', 1024), rays_cfg.get('background', 1024),
-            progress=False))
-        frames = [dataset[i] for i in range(len(dataset))]
-        gt = load_map_json(f'{root}/gt/train.json')
+    create_synthetic(root, WorldSettings(frames=args.frames),
+                     dict(train=1), seed=args.seed, progress=False)
+    dataset = BaseMapDataset(root, 'infos/train.json', load_images=False)
+    pools = dict(make_ray_pools(
+        dataset, rays_cfg.get('aux_offsets', [-2.0, 2.0]),
+        rays_cfg.get('labelled', 1024), rays_cfg.get('background', 1024),
+        progress=False))
+    frames = [dataset[i] for i in range(len(dataset))]
+    gt = load_map_json(f'{root}/gt/train.json')
     conditions = [MapPrediction(
         f['token'], gt.samples[f['token']].to_elements(20),
         rng.normal(size=(len(gt.samples[f['token']]), 64)).astype(
             np.float32)) for f in frames]
+    return spec, nerf, frames, pools, conditions
+
+
+class _NerfSteps:
+    """A round's MC-NeRF training (:func:`train_nerf`: ``batch_frames``
+    frames a step, each with its whole ray pool, AdamW) on the scene of
+    :func:`_nerf_scene`, a :class:`ThreadGovernor` stepped before each
+    step as in a round (none with ``--no-governor``)."""
+
+    def __init__(self, args, root):
+        from projects.maprf.utils import ThreadGovernor
+        spec, self.nerf, frames, self.pools, conditions = _nerf_scene(
+            args, root)
+        self.conditions = {f['token']: c for f, c in zip(frames, conditions)}
+        self.batch_frames = spec.nerf_train.get('batch_frames', 8)
+        self.governor = None if args.no_governor else ThreadGovernor()
+
+    def time(self, iters):
+        """Runs ``iters`` training steps.
+
+        Returns:
+            dict: ``seconds_per_iter`` (a step), ``cpu_seconds_per_iter``
+            (all threads of this process) and ``threads`` (torch's thread
+            count at the end).
+        """
+        from projects.maprf.engine.round_stages import train_nerf
+        per_epoch = math.ceil(len(self.pools) / self.batch_frames)
+        cpu = sum(os.times()[:2])
+        start = time.perf_counter()
+        train_nerf(self.nerf, self.pools, self.conditions,
+                   epochs=iters / per_epoch, batch_frames=self.batch_frames,
+                   progress=False, governor=self.governor)
+        return dict(
+            seconds_per_iter=round((time.perf_counter() - start) / iters, 4),
+            cpu_seconds_per_iter=round((sum(os.times()[:2]) - cpu) / iters,
+                                       4),
+            threads=torch.get_num_threads())
+
+
+def bench_nerf(args):
+    import tempfile
+
+    from projects.maprf.engine.round_stages import ray_batch, training_step
+    from projects.maprf.models.mc_nerf import sample_near_points
+    from projects.maprf.structures import LabelledRays
+    with tempfile.TemporaryDirectory() as root:
+        spec, nerf, frames, pools, conditions = _nerf_scene(args, root)
+    batch_frames = spec.nerf_train.get('batch_frames', 8)
+    figures = dict(benchmark='nerf', self_training=args.self_training,
+                   frames=args.frames, batch_frames=batch_frames,
+                   threads=torch.get_num_threads())
     batches = [list(range(i, min(i + batch_frames, len(frames))))
                for i in range(0, len(frames), batch_frames)]
     optimizer = torch.optim.AdamW(nerf.parameters(), lr=1e-4)
@@ -632,13 +695,20 @@ def main():
                         help='train, busy: untimed iterations first')
     parser.add_argument('--competitors', type=int, default=1,
                         help='busy: competing CPU-bound processes')
+    parser.add_argument('--stage', choices=('train', 'nerf'),
+                        default='train', help='busy: what is timed, the '
+                        "map model's training iterations or a round's "
+                        'MC-NeRF training steps')
+    parser.add_argument('--no-governor', action='store_true',
+                        help='busy: without the thread governor')
     parser.add_argument('--self-training', default=DEFAULT_SELF_TRAINING,
                         help='nerf: the config with the self_training '
                         'section')
     args = parser.parse_args()
     if args.frames is None:
         args.frames = dict(eval=6000, render=100, world=30, ipm=40,
-                           infer=20, train=40, busy=40,
+                           infer=20, train=40,
+                           busy=20 if args.stage == 'nerf' else 40,
                            nerf=20)[args.benchmark]
     figures = BENCHMARKS[args.benchmark](args)
     figures.update(

@@ -50,7 +50,7 @@ from projects.maprf.datasets import BaseMapDataset
 from projects.maprf.engine import SelfTrainingRound
 from projects.maprf.label_generators import write_label_set
 from projects.maprf.registry import LABEL_GENERATORS
-from projects.maprf.utils import process_rank
+from projects.maprf.utils import ThreadGovernor, process_rank
 
 SELF_TRAINING = osp.normpath(osp.join(
     osp.dirname(osp.abspath(__file__)), '..', 'configs', '_base_',
@@ -131,7 +131,8 @@ def main_nerf(args):
         rank, world_size = process_rank()
         report = SelfTrainingRound(cfg, args.checkpoint, args.out,
                                    args.round, args.device,
-                                   not args.quiet, rank, world_size).run()
+                                   not args.quiet, rank, world_size,
+                                   ThreadGovernor()).run()
     except (TypeError, KeyError, ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     print(json.dumps(report))
@@ -159,7 +160,8 @@ def main(argv=None):
         print(f'resuming: {len(finished)} scenes done in {args.out}.partial')
     try:
         stats = write_label_set(labeler, dataset, args.out, args.split,
-                                progress=not args.quiet)
+                                progress=not args.quiet,
+                                governor=ThreadGovernor())
     except (ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     seconds, fresh = stats['seconds'], stats['fresh']

@@ -4,37 +4,12 @@ provenance, progress bars, and resuming stage by stage."""
 import json
 import os
 import os.path as osp
-import shutil
 import subprocess
 import sys
 
-import pytest
-import torch
-from mmengine.config import Config
-
-from projects.maprf.datasets import SyntheticMapDataset
-from projects.maprf.registry import MODELS
 from projects.maprf.structures import load_map_json
 
 CONFIG = 'configs/mapqr/mapqr_tiny_synthetic_ipm.py'
-
-
-@pytest.fixture(scope='module')
-def blind(tmp_path_factory, repo_root):
-    """A one-scene hilly world without its GT, and map-model weights (the
-    tiny model's initialisation: what is tested is the round, not the
-    model's quality)."""
-    base = tmp_path_factory.mktemp('nerf_round')
-    root = str(base / 'world')
-    SyntheticMapDataset(root, 'train', dict(frames=20),
-                        dict(train=1, val=1))
-    shutil.rmtree(osp.join(root, 'gt'))
-    torch.manual_seed(0)
-    model = MODELS.build(Config.fromfile(osp.join(repo_root,
-                                                  CONFIG)).model)
-    checkpoint = str(base / 'round0.pth')
-    torch.save(dict(state_dict=model.state_dict(), meta={}), checkpoint)
-    return root, checkpoint
 
 
 def run(repo_root, root, checkpoint, out, *extra, config=CONFIG):
@@ -66,8 +41,8 @@ def report_of(proc):
     return json.loads(proc.stdout.splitlines()[-2])
 
 
-def test_round_without_gt_and_resuming(repo_root, blind, tmp_path):
-    root, checkpoint = blind
+def test_round_without_gt_and_resuming(repo_root, round_inputs, tmp_path):
+    root, checkpoint = round_inputs
     out = str(tmp_path / 'labels' / 'nerf_round1.json')
     proc = run(repo_root, root, checkpoint, out)
     assert proc.returncode == 0, proc.stderr
@@ -108,8 +83,8 @@ def test_round_without_gt_and_resuming(repo_root, blind, tmp_path):
     assert meta['rays']['aux_offsets'] == []
 
 
-def test_errors(repo_root, blind, tmp_path):
-    root, checkpoint = blind
+def test_errors(repo_root, round_inputs, tmp_path):
+    root, checkpoint = round_inputs
     proc = run(repo_root, root, str(tmp_path / 'missing.pth'),
                str(tmp_path / 'x.json'))
     assert proc.returncode != 0 and 'missing.pth' in proc.stderr
@@ -121,10 +96,10 @@ def test_errors(repo_root, blind, tmp_path):
     assert 'labels/ipm.json' in proc.stderr
 
 
-def test_a_round_without_the_field(repo_root, blind, tmp_path):
+def test_a_round_without_the_field(repo_root, round_inputs, tmp_path):
     """Self-training without the MC-NeRF (Table III): the kept predictions
     are the labels; no rays are drawn and no field is trained."""
-    root, checkpoint = blind
+    root, checkpoint = round_inputs
     out = str(tmp_path / 'predictions_round1.json')
     proc = run(repo_root, root, checkpoint, out,
                config='configs/maprf/ablations/maprf_no_nerf.py')

@@ -8,7 +8,8 @@ import torch
 
 from projects.maprf.utils import thread_governor
 from projects.maprf.utils.thread_governor import (ThreadGovernor,
-                                                  busy_seconds, process_cpus,
+                                                  busy_seconds, governed,
+                                                  process_cpus,
                                                   threads_for_load)
 
 HZ = os.sysconf('SC_CLK_TCK')
@@ -138,3 +139,18 @@ def test_governor_counts_the_cores_of_every_thread():
 def test_process_cpus_without_the_task_folder(tmp_path):
     assert process_cpus(str(tmp_path / 'no_tasks')) == \
         os.sched_getaffinity(0)
+
+
+def test_governed_steps_before_each_item():
+    steps = []
+
+    class Governor:
+        def step(self):
+            steps.append(len(seen))
+
+    seen = []
+    for item in governed(iter('abc'), Governor()):
+        seen.append(item)
+    assert seen == list('abc')
+    assert steps == [0, 1, 2]  # each step before the loop's body
+    assert list(governed(range(3))) == [0, 1, 2]  # no governor

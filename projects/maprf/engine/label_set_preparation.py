@@ -25,7 +25,7 @@ from mmengine.logging import print_log
 from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS
 from ..structures import load_map_json, provenance_mismatches
-from ..utils import process_rank
+from ..utils import ThreadGovernor, process_rank
 
 __all__ = ['prepare_label_set']
 
@@ -87,4 +87,5 @@ def prepare_label_set(cfg: Config) -> None:
     print_log(f'Making the label set {out} with {spec["generator"]} '
               f'(first use; {world_size} process(es))', logger='current')
     write_label_set(generator, frames, out, frames.split,
-                    progress=rank == 0, rank=rank, world_size=world_size)
+                    progress=rank == 0, rank=rank, world_size=world_size,
+                    governor=ThreadGovernor())

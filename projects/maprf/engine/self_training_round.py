@@ -30,6 +30,7 @@ import json
 import os
 import os.path as osp
 import time
+from typing import Optional
 
 import torch
 from mmengine.config import Config
@@ -40,7 +41,7 @@ from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS, MATCHERS, MODELS
 from ..structures import (data_identity, dump_predictions, features_file,
                           load_map_json, load_predictions)
-from ..utils import dump_json_atomic, wait_until
+from ..utils import ThreadGovernor, dump_json_atomic, wait_until
 from .round_stages import (StageFolder, dump_matches, dump_ray_pools,
                            load_matches, load_nerf, load_ray_pools,
                            make_ray_pools, match_split, predict_split,
@@ -112,11 +113,15 @@ class SelfTrainingRound:
         progress (bool): show progress bars.
         rank (int): this process's rank in a distributed run.
         world_size (int): the run's number of processes.
+        governor (ThreadGovernor, optional): fits torch's threads to the
+            load during prediction, the field's training and labelling
+            (the runner's, in a training run).
     """
 
     def __init__(self, cfg: Config, checkpoint: str, out: str,
                  round_index: int = 1, device: str = 'cpu',
-                 progress: bool = True, rank: int = 0, world_size: int = 1):
+                 progress: bool = True, rank: int = 0, world_size: int = 1,
+                 governor: Optional[ThreadGovernor] = None):
         if 'self_training' not in cfg:
             raise ValueError('the config has no self_training section '
                              '(configs/_base_/self_training/)')
@@ -128,6 +133,7 @@ class SelfTrainingRound:
         self.device = device
         self.progress = progress and rank == 0
         self.rank, self.world_size = rank, world_size
+        self.governor = governor
         self.stages = StageFolder(out + '.round')
         self.report = dict(round=round_index, stages={})
         self.frames = self._dataset(pipeline=[], load_images=False,
@@ -173,8 +179,9 @@ class SelfTrainingRound:
             mine = set(scenes[self.rank::self.world_size])
             images = Subset(images, [i for i, info in enumerate(
                 images.data_list) if info['scene'] in mine])
-        return predict_split(model, images, self.spec.get(
-            'predict', {}).get('batch_size', 4), self.progress)
+        batch_size = self.spec.get('predict', {}).get('batch_size', 4)
+        return predict_split(model, images, batch_size, self.progress,
+                             self.governor)
 
     def predict(self) -> dict:
         """Stage 1: the map model's predictions of the training split, with
@@ -303,7 +310,8 @@ class SelfTrainingRound:
             start = time.perf_counter()
             report = train_nerf(
                 nerf, load_ray_pools(self.stages.path('rays.npz')),
-                self._conditions(), progress=self.progress, **train_cfg)
+                self._conditions(), progress=self.progress,
+                governor=self.governor, **train_cfg)
             save_nerf(nerf, self.stages.path('nerf.pth'))
             self.stages.finish('nerf', settings, ['nerf.pth'],
                                self._timed('nerf', report, start))
@@ -352,7 +360,8 @@ class SelfTrainingRound:
                                     self.frames.split,
                                     progress=self.progress, rank=self.rank,
                                     world_size=self.world_size,
-                                    extra=dict(round=self.round_index))
+                                    extra=dict(round=self.round_index),
+                                    governor=self.governor)
             if self.rank != 0:
                 return settings
             # the labeler's counts, the set's frames

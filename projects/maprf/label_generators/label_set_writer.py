@@ -14,7 +14,8 @@ from urllib.parse import quote, unquote
 from ..structures import (MapElements, MapJSONSample, data_identity,
                           dump_map_json, load_map_json,
                           provenance_mismatches)
-from ..utils import dump_json_atomic, read_json, wait_until
+from ..utils import (ThreadGovernor, dump_json_atomic, governed, read_json,
+                     wait_until)
 
 __all__ = ['LabelSetWriter', 'label_set_provenance', 'write_label_set']
 
@@ -160,7 +161,8 @@ def _written(out: str, provenance: dict) -> bool:
 def write_label_set(generator, dataset, out: str, split: str,
                     progress: bool = True, rank: int = 0,
                     world_size: int = 1, extra: Optional[dict] = None,
-                    poll_seconds: float = 2.0) -> dict:
+                    poll_seconds: float = 2.0,
+                    governor: Optional[ThreadGovernor] = None) -> dict:
     """Labels every frame of a dataset split with a generator and writes
     the label set (see :class:`LabelSetWriter`; resumable, atomic).
 
@@ -179,6 +181,7 @@ def write_label_set(generator, dataset, out: str, split: str,
         world_size (int): the number of processes.
         extra (dict, optional): further provenance (e.g. ``round``).
         poll_seconds (float): how often waiting ranks look, seconds.
+        governor (ThreadGovernor, optional): stepped before each scene.
 
     Returns:
         dict: ``frames``, ``elements``, ``fresh`` (frames labelled by this
@@ -201,9 +204,8 @@ def write_label_set(generator, dataset, out: str, split: str,
             if i % world_size == rank and s not in done]
     fresh = 0
     start = time.perf_counter()
-    for scene, labels in generator.label_scenes(dataset, skip=done,
-                                                only=mine,
-                                                progress=progress):
+    for scene, labels in governed(generator.label_scenes(
+            dataset, skip=done, only=mine, progress=progress), governor):
         writer.add(scene, labels)
         fresh += len(labels)
     seconds = time.perf_counter() - start

@@ -3,10 +3,10 @@ from .image_io import read_image
 from .path_names import check_path_name
 from .runner_cli import add_runner_arguments, load_runner_config
 from .shared_work import process_rank, wait_until
-from .thread_governor import ThreadGovernor
+from .thread_governor import ThreadGovernor, governed
 
 __all__ = [
     'atomic_write', 'dump_json_atomic', 'read_json', 'read_image',
     'check_path_name', 'add_runner_arguments', 'load_runner_config',
-    'process_rank', 'wait_until', 'ThreadGovernor'
+    'process_rank', 'wait_until', 'ThreadGovernor', 'governed'
 ]

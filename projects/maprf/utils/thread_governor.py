@@ -12,6 +12,10 @@ every ``interval`` seconds, how many cores other processes used (Linux
 CPU time) and sets ``torch.set_num_threads`` to the cores left, between 1
 and the thread count torch started with.
 
+Work outside the runner's iterations steps a governor in its loops
+(:func:`governed`): a self-training round's prediction, field training and
+labelling, and the labelling of a split (``write_label_set``).
+
 The cores this process may run on are those of any of its threads: with
 ``OMP_PROC_BIND`` OpenMP binds every thread of torch to one core, the
 main thread included, and the main thread's core alone would make a
@@ -20,11 +24,11 @@ process that ran one single-threaded second (an evaluation) look like a
 """
 import os
 import time
-from typing import Optional, Sequence
+from typing import Iterable, Iterator, Optional, Sequence
 
 import torch
 
-__all__ = ['ThreadGovernor', 'process_cpus', 'threads_for_load']
+__all__ = ['ThreadGovernor', 'governed', 'process_cpus', 'threads_for_load']
 
 _STAT = '/proc/stat'
 _TASKS = '/proc/self/task'
@@ -149,3 +153,23 @@ class ThreadGovernor:
                 torch.set_num_threads(threads)
         self._last = sample
         return torch.get_num_threads()
+
+
+def governed(items: Iterable,
+             governor: Optional[ThreadGovernor] = None) -> Iterator:
+    """``items`` one by one, ``governor.step()`` called before the loop's
+    body gets each (``items`` as they are without a governor): long loops
+    outside the runner's iterations (a self-training round's stages, the
+    labelling of a split) follow the load as training does.
+
+    Args:
+        items (Iterable): e.g. a progress bar over batches.
+        governor (ThreadGovernor, optional): the governor to step.
+
+    Yields:
+        the items of ``items``.
+    """
+    for item in items:
+        if governor is not None:
+            governor.step()
+        yield item

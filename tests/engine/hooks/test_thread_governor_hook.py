@@ -5,6 +5,7 @@ from unittest.mock import Mock
 from mmengine.config import Config
 from mmengine.registry import init_default_scope
 
+from projects.maprf.engine.hooks.thread_governor_hook import runner_governor
 from projects.maprf.registry import HOOKS
 
 
@@ -26,3 +27,11 @@ def test_hook_steps_the_governor_before_every_iteration():
     hook.before_val_iter(runner, 0, data_batch={})
     hook.before_test_iter(runner, 3)
     assert hook.governor.step.call_count == 3
+
+
+def test_runner_governor_is_the_hooks():
+    init_default_scope('maprf')
+    hook = HOOKS.build(dict(type='ThreadGovernorHook'))
+    runner = Mock(hooks=[Mock(), hook])
+    assert runner_governor(runner) is hook.governor
+    assert runner_governor(Mock(hooks=[Mock()])) is None

@@ -10,7 +10,9 @@ switches the training dataloader to label set r (a new dataloader, so
 that no worker keeps serving the old set), keeps or re-initialises the map
 model and resets optimizer and LR schedule. At the last epoch of each
 round it saves the round's map model (``round_<r>/map.pth``); after that
-round's validation it writes the report (:func:`write_report`).
+round's validation it writes the report (:func:`write_report`). The
+stages step the runner's thread governor (:class:`ThreadGovernorHook`)
+as its iterations do: a round beside another process follows the load.
 
 Its state (round, label sets, the finished rounds' entries) goes into
 every checkpoint, so ``--resume`` continues in the right round; a round's
@@ -34,6 +36,7 @@ from ..self_training_report import (label_quality, load_report,
                                     val_scores, write_report)
 from ..round_pictures import draw_round_sample
 from ..self_training_round import SelfTrainingRound
+from .thread_governor_hook import runner_governor
 
 __all__ = ['SelfTrainingHook']
 
@@ -263,7 +266,8 @@ class SelfTrainingHook(Hook):
                   f'labels from {checkpoint}', logger='current')
         report = SelfTrainingRound(cfg, checkpoint, out, round_index=r,
                                    device=get_device(), rank=rank,
-                                   world_size=world_size).run()
+                                   world_size=world_size,
+                                   governor=runner_governor(runner)).run()
         entry = self._entry(r)
         entry['seconds'].update({name: stage['seconds'] for name, stage in
                                  report['stages'].items()})

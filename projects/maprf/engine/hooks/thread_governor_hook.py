@@ -1,5 +1,6 @@
 """ThreadGovernorHook: torch's CPU threads follow the cores other
-processes leave free, checked before every iteration."""
+processes leave free, checked before every iteration (and, through
+:func:`runner_governor`, in the self-training rounds' stages)."""
 from typing import Optional
 
 from mmengine.hooks import Hook
@@ -7,7 +8,7 @@ from mmengine.hooks import Hook
 from ...registry import HOOKS
 from ...utils import ThreadGovernor
 
-__all__ = ['ThreadGovernorHook']
+__all__ = ['ThreadGovernorHook', 'runner_governor']
 
 
 @HOOKS.register_module()
@@ -41,3 +42,11 @@ class ThreadGovernorHook(Hook):
     def before_test_iter(self, runner, batch_idx: int,
                          data_batch: Optional[dict] = None) -> None:
         self.governor.step()
+
+
+def runner_governor(runner) -> Optional[ThreadGovernor]:
+    """The governor of the runner's :class:`ThreadGovernorHook`, for work
+    that runs outside its iterations (a self-training round's stages);
+    None where the runner has no such hook."""
+    return next((hook.governor for hook in runner.hooks
+                 if isinstance(hook, ThreadGovernorHook)), None)

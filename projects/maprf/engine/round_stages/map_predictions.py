@@ -8,7 +8,7 @@ element's query is found by its points (decoding copies a query's points
 unchanged). What the head should add instead is described in
 docs/self_training.md.
 """
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 import numpy as np
 import torch
@@ -17,6 +17,7 @@ from torch.utils.data import DataLoader
 from tqdm import tqdm
 
 from ...structures import MapPrediction
+from ...utils import ThreadGovernor, governed
 
 __all__ = ['predict_with_features', 'predict_split']
 
@@ -67,7 +68,9 @@ def predict_with_features(model, batch: dict) -> List[MapPrediction]:
 
 
 def predict_split(model, dataset, batch_size: int = 4,
-                  progress: bool = True) -> Dict[str, MapPrediction]:
+                  progress: bool = True,
+                  governor: Optional[ThreadGovernor] = None
+                  ) -> Dict[str, MapPrediction]:
     """Predictions (with instance features) of every frame of a dataset.
 
     Args:
@@ -77,6 +80,7 @@ def predict_split(model, dataset, batch_size: int = 4,
             ``PackMapInputs``).
         batch_size (int): frames per forward pass.
         progress (bool): show a progress bar.
+        governor (ThreadGovernor, optional): stepped before each batch.
 
     Returns:
         dict: token -> MapPrediction, in dataset order.
@@ -85,8 +89,8 @@ def predict_split(model, dataset, batch_size: int = 4,
     loader = DataLoader(dataset, batch_size=batch_size, shuffle=False,
                         collate_fn=pseudo_collate)
     out = {}
-    for batch in tqdm(loader, desc='predict', unit='batch',
-                      disable=not progress):
+    for batch in governed(tqdm(loader, desc='predict', unit='batch',
+                               disable=not progress), governor):
         for prediction in predict_with_features(model, batch):
             out[prediction.token] = prediction
     return out

@@ -13,7 +13,7 @@ from tqdm import tqdm
 
 from ...compat import safe_torch_load
 from ...structures import NO_CLASS, LabelledRays, MapPrediction
-from ...utils import atomic_write
+from ...utils import ThreadGovernor, atomic_write, governed
 
 __all__ = ['ray_batch', 'training_step', 'train_nerf', 'save_nerf',
            'load_nerf']
@@ -92,7 +92,8 @@ def train_nerf(nerf, pools: Dict[str, LabelledRays],
                batch_frames: int = 8, rays_per_frame: Optional[int] = None,
                lr: float = 4.5e-4, weight_decay: float = 0.01,
                min_lr_ratio: float = 0.01, background: bool = True,
-               seed: int = 0, progress: bool = True) -> dict:
+               seed: int = 0, progress: bool = True,
+               governor: Optional[ThreadGovernor] = None) -> dict:
     """Trains the MC-NeRF on every frame of a split that has conditions.
 
     Each step takes ``batch_frames`` frames (shuffled, epoch after epoch),
@@ -118,6 +119,7 @@ def train_nerf(nerf, pools: Dict[str, LabelledRays],
             the labelled ones, for comparison).
         seed (int): the shuffling and drawing seed.
         progress (bool): show a progress bar.
+        governor (ThreadGovernor, optional): stepped before each step.
 
     Returns:
         dict: ``steps``, ``frames`` trained on, ``skipped`` frames,
@@ -142,8 +144,8 @@ def train_nerf(nerf, pools: Dict[str, LabelledRays],
     losses, rays_seen = [], 0
     order = []
     start = time.perf_counter()
-    for _ in tqdm(range(steps), desc='train MC-NeRF', unit='step',
-                  disable=not progress):
+    for _ in governed(tqdm(range(steps), desc='train MC-NeRF', unit='step',
+                           disable=not progress), governor):
         if len(order) < batch_frames:
             order += [tokens[i] for i in rng.permutation(len(tokens))]
         batch, order = order[:batch_frames], order[batch_frames:]

@@ -1,0 +1,47 @@
+"""SelfTrainingRound: its long stages (prediction, the field's training,
+labelling) step the thread governor it is given, as training iterations
+do, so that a round beside another process follows the load."""
+import math
+
+import torch
+from mmengine.config import Config
+from mmengine.registry import init_default_scope
+
+from projects.maprf.engine import SelfTrainingRound
+
+
+class CountingGovernor:
+    """A governor that counts its steps and leaves the threads alone."""
+
+    def __init__(self):
+        self.steps = 0
+
+    def step(self):
+        self.steps += 1
+        return torch.get_num_threads()
+
+
+def test_every_long_stage_steps_the_governor(repo_root, round_inputs,
+                                             tmp_path):
+    root, checkpoint = round_inputs
+    init_default_scope('maprf')
+    cfg = Config.fromfile(f'{repo_root}/configs/maprf_synthetic.py')
+    cfg.merge_from_dict({
+        'train_dataloader.dataset.data_root': root,
+        'train_dataloader.dataset.world.frames': 20,
+        'train_dataloader.dataset.scenes': dict(train=1, val=1),
+        'self_training.rays.labelled': 64,
+        'self_training.rays.background': 64,
+        'self_training.nerf_train.batch_frames': 4,
+        'self_training.labeler.max_rays': 128,
+        'self_training.matcher.min_score': 0.0,
+        'self_training.matcher.max_geometric_cost': 100.0})
+    governor = CountingGovernor()
+    report = SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
+                               progress=False, governor=governor).run()
+    stages = report['stages']
+    assert stages['nerf']['steps'] == 5  # 20 frames, 4 a step
+    batches = math.ceil(stages['predict']['frames']
+                        / cfg.self_training.predict.batch_size)
+    # a step per prediction batch, per training step, per labelled scene
+    assert governor.steps == batches + stages['nerf']['steps'] + 1
