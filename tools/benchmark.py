@@ -392,8 +392,8 @@ class _TrainingLoop:
         self.model.train()
         self.optim = build_optim_wrapper(self.model, cfg.optim_wrapper)
         hook = cfg.default_hooks.get('thread_governor')
-        self.governor = HOOKS.build(hook).governor if hook and not getattr(
-            args, 'no_governor', False) else None
+        self.governor = HOOKS.build(hook).governor if (
+            hook and not args.no_governor) else None
         create_synthetic(root, WorldSettings(frames=args.frames),
                          dict(train=1), seed=args.seed, progress=False)
         train = cfg.train_dataloader
