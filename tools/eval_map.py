@@ -1,17 +1,26 @@
 """Chamfer-distance AP of a prediction file against a GT file.
 
     python tools/eval_map.py PRED GT [--dims 2|3] [--thresholds 0.5 1.0 1.5]
-                             [--out RESULT.json]
+                             [--distances [--min-score S]] [--out RESULT.json]
 
 Both files are map JSON. Prints a per-class table and, with ``--out``,
 writes ``{"mAP", "AP": {class: {threshold: ..}}, "class_AP", "counts",
 "settings"}``. The protocol is MapTR's; see docs/evaluation.md.
+
+``--distances`` adds how far the elements are, scores aside: each
+element's Chamfer distance to the nearest GT element of its class (median,
+shares within each threshold) and the shares of GT elements within each
+threshold of an element (``"distances"`` in the result file): where AP
+says a set is poor, this says whether its elements are off by decimetres
+or metres, and how much of the map it misses. ``--min-score`` chooses the
+elements first (a prediction file's scores; a label set has none).
 """
 import argparse
 import sys
 import time
 
-from projects.maprf.evaluation import chamfer_ap, format_ap_table
+from projects.maprf.evaluation import (chamfer_ap, element_distances,
+                                       format_ap_table, format_distance_table)
 from projects.maprf.structures import MapJSONError, load_map_json
 from projects.maprf.utils import dump_json_atomic
 
@@ -33,6 +42,12 @@ def parse_args(argv=None):
         nargs='+',
         default=[0.5, 1.0, 1.5],
         help='Chamfer distance thresholds in metres')
+    parser.add_argument('--distances', action='store_true',
+                        help="also each element's distance to the nearest "
+                        'GT element of its class, and the GT covered')
+    parser.add_argument('--min-score', type=float, default=0.0,
+                        help='--distances: only elements of at least this '
+                        'score')
     parser.add_argument('--out', help='write the result here (JSON)')
     return parser.parse_args(argv)
 
@@ -59,8 +74,18 @@ def main(argv=None):
     print(format_ap_table(
         result, f'Chamfer AP ({space}) of {args.pred} against {args.gt}, '
         f'{len(gt.samples)} GT samples, {time.perf_counter() - start:.2f} s'))
+    out = result.to_dict()
+    if args.distances:
+        distances = element_distances(pred.samples, gt.samples, gt.classes,
+                                      dims, min_score=args.min_score)
+        print(format_distance_table(
+            distances, args.thresholds,
+            f'\nChamfer distance ({space}, metres) to the nearest element '
+            f'of the class, scores >= {args.min_score}'))
+        out['distances'] = dict(distances.summary(args.thresholds),
+                                settings=distances.settings)
     if args.out:
-        dump_json_atomic(result.to_dict(), args.out, indent=1)
+        dump_json_atomic(out, args.out, indent=1)
         print(f'written: {args.out}')
     return result
 

@@ -44,3 +44,18 @@ def test_cli_errors_name_the_file(repo_root, tmp_path, metric_case):
     proc = eval_map(repo_root, str(other), gt)
     assert proc.returncode != 0 and "not in the GT, e.g. ['other/0']" in (
         proc.stderr)
+
+
+def test_cli_distances_of_the_gt_itself_are_zero(repo_root, tmp_path,
+                                                 metric_case):
+    _, gt, _ = metric_case('3d')
+    out = str(tmp_path / 'result.json')
+    proc = eval_map(repo_root, gt, gt, '--distances', '--out', out)
+    assert proc.returncode == 0, proc.stderr
+    assert 'covered 1.0' in proc.stdout
+    distances = json.load(open(out))['distances']
+    assert distances['settings']['dims'] == 3
+    for name in ('divider', 'ped_crossing', 'boundary'):
+        if distances[name]['elements']:
+            assert distances[name]['median'] == pytest.approx(0, abs=1e-9)
+            assert distances[name]['covered']['0.5'] == 1.0
