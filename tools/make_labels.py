@@ -47,7 +47,7 @@ from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
 
 from projects.maprf.datasets import BaseMapDataset
-from projects.maprf.engine import SelfTrainingRound
+from projects.maprf.engine import SelfTrainingRound, with_self_training
 from projects.maprf.label_generators import write_label_set
 from projects.maprf.registry import LABEL_GENERATORS
 from projects.maprf.utils import ThreadGovernor, process_rank
@@ -111,10 +111,8 @@ def parse_args(argv=None):
 def round_config(args) -> Config:
     """MAP_CONFIG with its self_training section (see the module's
     description) and the command line's settings."""
-    cfg = Config.fromfile(args.config)
-    if 'self_training' not in cfg:
-        section = Config.fromfile(args.self_training).self_training
-        cfg.merge_from_dict(dict(self_training=section.to_dict()))
+    cfg = with_self_training(Config.fromfile(args.config),
+                             args.self_training)
     if args.matcher:
         cfg.self_training.matcher = dict(type=args.matcher)
     if args.aux_offsets is not None:

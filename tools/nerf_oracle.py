@@ -30,10 +30,11 @@ import numpy as np
 from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
 
-from projects.maprf.engine import SelfTrainingRound
+from projects.maprf.engine import SelfTrainingRound, with_self_training
 from projects.maprf.structures import (MAP_CLASSES, MapElements,
                                        MapPrediction, dump_predictions,
                                        load_map_json)
+from projects.maprf.utils import ThreadGovernor
 
 SELF_TRAINING = osp.normpath(osp.join(
     osp.dirname(osp.abspath(__file__)), '..', 'configs', '_base_',
@@ -105,10 +106,14 @@ def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
 
 class OracleRound(SelfTrainingRound):
     """A round whose predictions are the GT elements (``oracle``: the
-    arguments of :func:`gt_predictions` but the GT and frames)."""
+    arguments of :func:`gt_predictions` but the GT and frames), its long
+    stages stepping ``governor`` (a :class:`ThreadGovernor`) as a round
+    does."""
 
-    def __init__(self, cfg, out, oracle, gt_file, progress=True):
-        super().__init__(cfg, checkpoint='', out=out, progress=progress)
+    def __init__(self, cfg, out, oracle, gt_file, progress=True,
+                 governor=None):
+        super().__init__(cfg, checkpoint='', out=out, progress=progress,
+                         governor=governor)
         self.oracle = oracle
         self.gt_file = gt_file
 
@@ -134,10 +139,7 @@ class OracleRound(SelfTrainingRound):
 def main(argv=None):
     args = parse_args(argv)
     try:
-        cfg = Config.fromfile(args.config)
-        if 'self_training' not in cfg:
-            section = Config.fromfile(SELF_TRAINING).self_training
-            cfg.merge_from_dict(dict(self_training=section.to_dict()))
+        cfg = with_self_training(Config.fromfile(args.config), SELF_TRAINING)
         cfg.merge_from_dict(args.cfg_options)
         init_default_scope(cfg.get('default_scope', 'maprf'))
         dataset = cfg.train_dataloader.dataset
@@ -146,7 +148,7 @@ def main(argv=None):
                       drop=args.drop, feature_dims=args.feature_dims,
                       seed=args.seed)
         report = OracleRound(cfg, args.out, oracle, gt_file,
-                             not args.quiet).run()
+                             not args.quiet, ThreadGovernor()).run()
     except (TypeError, KeyError, ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     print(json.dumps(report))

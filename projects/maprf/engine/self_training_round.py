@@ -47,7 +47,8 @@ from .round_stages import (StageFolder, dump_matches, dump_ray_pools,
                            make_ray_pools, match_split, predict_split,
                            save_nerf, train_nerf)
 
-__all__ = ['SelfTrainingRound', 'file_digest', 'load_round']
+__all__ = ['SelfTrainingRound', 'file_digest', 'load_round',
+           'with_self_training']
 
 
 def file_digest(path: str) -> str:
@@ -58,6 +59,20 @@ def file_digest(path: str) -> str:
         for block in iter(lambda: f.read(1 << 20), b''):
             digest.update(block)
     return digest.hexdigest()[:16]
+
+
+def with_self_training(cfg: Config, section_file: str) -> Config:
+    """``cfg`` given the ``self_training`` section of ``section_file``
+    where it has none of its own (in place; e.g. a map model's config run
+    as a round by a tool).
+
+    Returns:
+        Config: ``cfg``.
+    """
+    if 'self_training' not in cfg:
+        section = Config.fromfile(section_file).self_training
+        cfg.merge_from_dict(dict(self_training=section.to_dict()))
+    return cfg
 
 
 def load_round(folder: str, device: str = 'cpu'):
