@@ -14,9 +14,11 @@ def _line(y, z=0.0, x0=-10.0, x1=10.0):
 def test_nearest_distances_take_the_nearest_of_the_same_class():
     a = np.stack([_line(0.0), _line(5.0)])[:, :, :2]
     b = np.stack([_line(0.3), _line(4.0), _line(5.0)])[:, :, :2]
-    out = nearest_distances(np.array([0, 1]), a, np.array([0, 0, 2]), b)
+    a_to_b, b_to_a = nearest_distances(np.array([0, 1]), a,
+                                       np.array([0, 0, 2]), b)
     # parallel lines of equal extent: the Chamfer distance is their gap
-    np.testing.assert_allclose(out, [0.3, np.inf])
+    np.testing.assert_allclose(a_to_b, [0.3, np.inf])
+    np.testing.assert_allclose(b_to_a, [0.3, 4.0, np.inf])
 
 
 def test_element_distances_count_every_gt_sample_and_the_score_threshold():

@@ -15,10 +15,10 @@ __all__ = ['ElementDistances', 'nearest_distances', 'element_distances']
 
 
 def nearest_distances(a_labels: np.ndarray, a_points: np.ndarray,
-                      b_labels: np.ndarray,
-                      b_points: np.ndarray) -> np.ndarray:
-    """Each element of ``a``'s Chamfer distance to the nearest element of
-    ``b`` of its class (one sample).
+                      b_labels: np.ndarray, b_points: np.ndarray):
+    """Each element's Chamfer distance to the nearest element of the
+    other set of its class (one sample; the distance is symmetric, so each
+    same-class pair is measured once for both).
 
     Args:
         a_labels (ndarray): (Na,) int class ids.
@@ -27,15 +27,17 @@ def nearest_distances(a_labels: np.ndarray, a_points: np.ndarray,
         b_points (ndarray): (Nb, T, D) points, metres (same frame).
 
     Returns:
-        ndarray: (Na,) float64 metres; inf where ``b`` has no element of
-        that class.
+        tuple: (Na,) and (Nb,) float64 metres, ``a`` to ``b`` and ``b`` to
+        ``a``; inf where the other set has no element of that class.
     """
-    out = np.full(len(a_labels), np.inf)
+    a_out = np.full(len(a_labels), np.inf)
+    b_out = np.full(len(b_labels), np.inf)
     ia, ib = np.nonzero(a_labels[:, None] == b_labels[None, :])
     if len(ia):
-        np.minimum.at(out, ia, chamfer_distance_pairs(a_points[ia],
-                                                      b_points[ib]))
-    return out
+        distances = chamfer_distance_pairs(a_points[ia], b_points[ib])
+        np.minimum.at(a_out, ia, distances)
+        np.minimum.at(b_out, ib, distances)
+    return a_out, b_out
 
 
 @dataclass
@@ -123,8 +125,8 @@ def element_distances(elements: Mapping[str, MapJSONSample],
             keep = mine.scores >= min_score
             labels, points = mine.labels[keep], _resampled(
                 mine, keep, num_sample, dims)
-        near = nearest_distances(labels, points, truth.labels, g_points)
-        far = nearest_distances(truth.labels, g_points, labels, points)
+        near, far = nearest_distances(labels, points, truth.labels,
+                                      g_points)
         for c, name in enumerate(classes):
             to_gt[name].append(near[labels == c])
             from_gt[name].append(far[truth.labels == c])
