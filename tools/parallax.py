@@ -12,9 +12,9 @@ Per class, over the segments inside the range (x within +-range[0], y
 within +-range[1], ego frame, metres), weighted by their length: the
 median angle and the shares below 1 and 3 degrees and above 10, for each
 offset alone and for the best of them (what all the round's auxiliary
-frames give together). An offset's frame is the scene's frame nearest to
-t + offset within half a frame interval; frames without one are left out
-of that offset.
+frames give together). An offset's frame is the one a round's rays
+take (``frames_at_offsets``: the scene's frame nearest to t + offset,
+within 0.25 s); frames without one are left out of that offset.
 """
 import argparse
 import sys
@@ -22,7 +22,9 @@ import sys
 import numpy as np
 
 from projects.maprf.datasets import BaseMapDataset
+from projects.maprf.engine.round_stages import frames_at_offsets
 from projects.maprf.geometry import segment_plane_angles
+from projects.maprf.label_generators import dataset_scenes
 from projects.maprf.structures import MapJSONError, load_map_json
 from projects.maprf.utils import dump_json_atomic
 
@@ -50,22 +52,16 @@ def _camera_centre(info, camera, where):
                      f"{[c['name'] for c in info['cams']]})")
 
 
-def _offset_frames(infos, offsets):
-    """token -> {offset: info of the frame nearest to t + offset}."""
-    scenes = {}
-    for info in infos:
-        scenes.setdefault(info['scene'], []).append(info)
+def _offset_frames(frames, offsets):
+    """token -> {offset: info of its frame at t + offset} (as a round's
+    rays find them, :func:`frames_at_offsets`)."""
     out = {}
-    for frames in scenes.values():
-        times = np.array([f['timestamp'] for f in frames], np.float64)
-        half = np.median(np.diff(np.sort(times))) / 2 if len(times) > 1 else 0
-        for info in frames:
-            found = {}
-            for offset in offsets:
-                gap = np.abs(times - (info['timestamp'] + offset))
-                if len(times) > 1 and gap.min() <= half:
-                    found[offset] = frames[int(gap.argmin())]
-            out[info['token']] = found
+    for scene in dataset_scenes(frames):
+        times = np.array([info['timestamp'] for info in scene.infos])
+        found = frames_at_offsets(times, offsets)
+        for info, row in zip(scene.infos, found):
+            out[info['token']] = {o: scene.infos[a]
+                                  for o, a in zip(offsets, row) if a >= 0}
     return out
 
 
@@ -90,7 +86,7 @@ def main(argv=None):
     except (MapJSONError, FileNotFoundError, ValueError) as e:
         sys.exit(f'error: {e}')
     infos = frames.data_list
-    neighbours = _offset_frames(infos, args.offsets)
+    neighbours = _offset_frames(frames, args.offsets)
     keys = [str(o) for o in args.offsets] + ['best']
     angles = {k: {c: [] for c in gt.classes} for k in keys}
     lengths = {k: {c: [] for c in gt.classes} for k in keys}
