@@ -72,6 +72,8 @@ def test_round_without_gt_and_resuming(repo_root, round_inputs, tmp_path):
     again = run(repo_root, root, checkpoint, out)
     assert again.returncode == 0, again.stderr
     assert report_of(again)['stages'] == {}
+    reused = report_of(again)['reused']
+    assert reused == report['stages']  # the reports they recorded then
     # another matcher: the predictions are reused, the rest is made again
     other = run(repo_root, root, checkpoint, out, '--matcher',
                 'ConfidenceNMSMatcher', '--aux-offsets')

@@ -144,6 +144,11 @@ def test_killed_in_a_stage_and_resumed(repo_root, loop, tmp_path, stage):
         assert 'predict:' not in out
     if stage == 'label':
         assert 'train MC-NeRF' not in out
+    # the stages finished before the kill keep their times in the report
+    with open(osp.join(work, 'self_training', 'report.json')) as f:
+        seconds = json.load(f)['rounds'][1]['seconds']
+    assert {'predict', 'match', 'rays', 'nerf', 'label', 'train'} <= set(
+        seconds)
     _same_labels(labels, osp.join(uninterrupted, 'self_training',
                                   'round_1', 'labels.json'))
 

@@ -150,7 +150,7 @@ class SelfTrainingRound:
         self.rank, self.world_size = rank, world_size
         self.governor = governor
         self.stages = StageFolder(out + '.round')
-        self.report = dict(round=round_index, stages={})
+        self.report = dict(round=round_index, stages={}, reused={})
         self.frames = self._dataset(pipeline=[], load_images=False,
                                     load_labels2d=True, test_mode=False)
         self.data = dict(data_root=osp.abspath(self.frames.data_root),
@@ -162,11 +162,19 @@ class SelfTrainingRound:
         return DATASETS.build(dict(base, label_file=None, label_expect=None,
                                    **overrides))
 
+    def _reused(self, stage: str, settings: dict) -> bool:
+        """Whether an earlier run finished a stage with these settings;
+        its report then goes to this run's ``reused``."""
+        earlier = self.stages.done(stage, settings)
+        if earlier is not None:
+            self.report['reused'][stage] = earlier
+        return earlier is not None
+
     def _todo(self, stage: str, settings: dict) -> bool:
         """Whether this process runs a stage now: rank 0 where it is not
         done yet; the other ranks wait for its record and never run it."""
         if self.rank == 0:
-            return self.stages.done(stage, settings) is None
+            return not self._reused(stage, settings)
         wait_until(lambda: self.stages.done(stage, settings) is not None,
                    f'stage {stage!r} of {self.stages.root} (rank 0)')
         return False
@@ -207,7 +215,7 @@ class SelfTrainingRound:
                         checkpoint_digest=file_digest(self.checkpoint),
                         model=_plain(self.cfg.model), data=self.data)
         file = 'predictions.json'
-        if self.stages.done('predict', settings) is not None:
+        if self._reused('predict', settings):
             return settings
         start = time.perf_counter()
         shard = dict(settings=settings, world_size=self.world_size)
@@ -368,8 +376,7 @@ class SelfTrainingRound:
             default_args=dict(inputs, predictions=predictions,
                               matches=matches, provenance=provenance))
         settings = dict(nerf=before, labeler=labeler.settings())
-        if self.stages.done('label', settings) is None or not osp.isfile(
-                self.out):
+        if not osp.isfile(self.out) or not self._reused('label', settings):
             start = time.perf_counter()
             stats = write_label_set(labeler, self.frames, self.out,
                                     self.frames.split,
@@ -391,8 +398,10 @@ class SelfTrainingRound:
         same settings.
 
         Returns:
-            dict: ``round`` and per stage run now its report (counts and
-            ``seconds``); written to ``OUT.round/report.json`` too.
+            dict: ``round``; ``stages``: per stage run now its report
+            (counts and ``seconds``); ``reused``: per stage an earlier run
+            made, the report it recorded then. Written to
+            ``OUT.round/report.json`` too.
         """
         predict = self.predict()
         match = self.match(predict)

@@ -269,8 +269,10 @@ class SelfTrainingHook(Hook):
                                    world_size=world_size,
                                    governor=runner_governor(runner)).run()
         entry = self._entry(r)
-        entry['seconds'].update({name: stage['seconds'] for name, stage in
-                                 report['stages'].items()})
+        # a stage an interrupted run finished keeps the time it took then
+        entry['seconds'].update({
+            name: stage['seconds'] for name, stage in
+            {**report['reused'], **report['stages']}.items()})
         if rank == 0:
             self._picture(runner, cfg, r, out)
         self.label_sets[r] = osp.abspath(out)
