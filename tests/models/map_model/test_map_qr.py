@@ -101,16 +101,19 @@ def test_frames_must_share_their_camera_stack():
 
 def test_the_paper_config_runs_forward_and_backward():
     """The full-size model (ResNet-50, 3 encoder layers on 100 x 200 BEV,
-    6 decoder layers, 100 queries) on one Argoverse-2 frame (7 cameras)
-    of small images."""
+    6 decoder layers, 100 queries) builds; on one Argoverse-2 frame (7
+    cameras) of small images it runs with a 50 x 100 BEV grid (the grid
+    sampling of 20000 BEV queries alone is a minute on 2 cores)."""
     cfg = Config.fromfile(osp.join(CONFIGS, 'mapqr',
                                    'mapqr_r50_av2_3d_6e_gt.py')).model
     cfg.backbone.init_cfg = None  # no pretrained file in tests
-    cfg.bev_encoder.chunk_size = 2500  # bounded memory on CPU
     model = MODELS.build(cfg)
     assert model.bev_encoder.bev_size == (100, 200)
+    assert len(model.bev_encoder.layers) == 3
     assert len(model.head.decoder.layers) == 6
     assert model.head.queries.num_embeddings == 100
+    cfg.bev_encoder.bev_size = (50, 100)
+    model = MODELS.build(cfg)
     batch = _batch('av2', scale=0.03, semantic=True)
     batch = dict(inputs=batch['inputs'][:1],
                  data_samples=batch['data_samples'][:1])
