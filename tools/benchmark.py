@@ -555,7 +555,7 @@ def _nerf_scene(args, root):
     pools = dict(make_ray_pools(
         dataset, rays_cfg.get('aux_offsets', [-2.0, 2.0]),
         rays_cfg.get('labelled', 1024), rays_cfg.get('background', 1024),
-        progress=False))
+        progress=False, min_baseline=rays_cfg.get('min_baseline', 0.0)))
     frames = [dataset[i] for i in range(len(dataset))]
     gt = load_map_json(f'{root}/gt/train.json')
     conditions = [MapPrediction(

@@ -4,21 +4,29 @@ labeler give from conditions of known quality (an analysis tool: it reads
 the 3D GT, which no training path does).
 
     python tools/nerf_oracle.py --config MAP_CONFIG --out LABELS.json
-        [--offset-xy S] [--offset-z S] [--drop F] [--feature-dims C]
+        [--offset-xy S] [--offset-z S] [--noise S] [--drop F]
+        [--spurious F] [--feature-dims C] [--conditions-out FILE]
+        [--self-training SECTION_FILE]
         [--cfg-options KEY=VALUE ...]
     python tools/eval_map.py LABELS.json DIR/gt/train.json --dims 3
 
 The round is :class:`SelfTrainingRound` with MAP_CONFIG's
-``self_training`` section (default
-``configs/_base_/self_training/mc_nerf_cpu.py``), its predict stage
+``self_training`` section (where it has none, ``--self-training``'s,
+default ``configs/_base_/self_training/mc_nerf_cpu.py``), its predict stage
 replaced: every frame's GT elements (score 1), each moved by one random
-offset (normal, ``--offset-xy`` metres in x and y, ``--offset-z`` in z)
-and dropped with probability ``--drop``; instance features are a fixed
+offset (normal, ``--offset-xy`` metres in x and y, ``--offset-z`` in z),
+every point by its own (normal, ``--noise`` metres in x, y and z), and
+dropped with probability ``--drop``; and ``--spurious`` x as many false
+elements as the frame has GT elements (rounded at random): copies of its
+GT elements (offset and noised alike) moved 3 to 10 m in a random
+direction in x-y, where no such element is. Instance features are a fixed
 random vector per class plus per-element noise (std 0.1), so the field
 tells the classes apart but not the elements. Stage outputs are kept in
 ``LABELS.json.round/`` and reused by a run with the same settings, as in
-``tools/make_labels.py nerf``; docs/benchmarks.md ("Self-training: one
-round") has the measured rows.
+``tools/make_labels.py nerf``. ``--conditions-out`` writes the conditions
+themselves (every frame's perturbed elements, before matching) as a label
+set, to compare the round's labels with what it was given;
+docs/benchmarks.md ("What the field adds") has the measured rows.
 """
 import argparse
 import json
@@ -32,8 +40,10 @@ from mmengine.registry import init_default_scope
 
 from projects.maprf.engine import SelfTrainingRound, with_self_training
 from projects.maprf.structures import (MAP_CLASSES, MapElements,
-                                       MapPrediction, dump_predictions,
-                                       load_map_json)
+                                       MapJSONSample, MapPrediction,
+                                       dump_map_json,
+                                       dump_predictions, load_map_json,
+                                       load_predictions)
 from projects.maprf.utils import ThreadGovernor
 
 SELF_TRAINING = osp.normpath(osp.join(
@@ -50,8 +60,17 @@ def parse_args(argv=None):
                         help="std of each element's x and y offset, metres")
     parser.add_argument('--offset-z', type=float, default=0.0,
                         help="std of each element's z offset, metres")
+    parser.add_argument('--noise', type=float, default=0.0,
+                        help='std of each point\'s own offset, metres')
     parser.add_argument('--drop', type=float, default=0.0,
                         help='probability that an element is left out')
+    parser.add_argument('--spurious', type=float, default=0.0,
+                        help='false elements per GT element')
+    parser.add_argument('--conditions-out',
+                        help='write the conditions as a label set here')
+    parser.add_argument('--self-training', default=SELF_TRAINING,
+                        help='the self_training section where the config '
+                        'has none (default: %(default)s)')
     parser.add_argument('--feature-dims', type=int, default=32)
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--cfg-options', nargs='+', action=DictAction,
@@ -61,7 +80,8 @@ def parse_args(argv=None):
 
 
 def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
-                   drop=0.0, feature_dims=32, seed=0):
+                   noise=0.0, drop=0.0, spurious=0.0, feature_dims=32,
+                   seed=0):
     """The GT elements of every frame as predictions (see the module's
     description).
 
@@ -71,7 +91,10 @@ def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
         num_points (int): P.
         offset_xy (float): std of each element's x and y offset, metres.
         offset_z (float): std of each element's z offset, metres.
+        noise (float): std of each point's own offset, metres.
         drop (float): probability of leaving an element out.
+        spurious (float): false elements per GT element (see the
+            module's description).
         feature_dims (int): C of the instance features.
         seed (int): the random seed.
 
@@ -95,8 +118,19 @@ def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
         if offset_z:
             points[..., 2] += rng.normal(scale=offset_z,
                                          size=(len(points), 1))
-        points = points[keep]
-        labels = elements.labels[keep]
+        if noise:
+            points += rng.normal(scale=noise, size=points.shape)
+        count = int(rng.poisson(spurious * len(points))) if (
+            spurious and len(points)) else 0
+        copies = rng.integers(0, max(len(points), 1), count)
+        angle = rng.uniform(0, 2 * np.pi, count)
+        shift = rng.uniform(3.0, 10.0, count)
+        false = points[copies].copy()
+        false[..., 0] += (shift * np.cos(angle))[:, None]
+        false[..., 1] += (shift * np.sin(angle))[:, None]
+        points = np.concatenate([points[keep], false])
+        labels = np.concatenate([elements.labels[keep],
+                                 elements.labels[copies]])
         features = per_class[labels] + 0.1 * rng.normal(
             size=(len(labels), feature_dims)).astype(np.float32)
         out.append(MapPrediction(token, MapElements(
@@ -136,19 +170,36 @@ class OracleRound(SelfTrainingRound):
         return settings
 
 
+def write_conditions(oracle_round: OracleRound, path: str) -> None:
+    """The round's conditions (its predictions file, scores dropped) as
+    a label set, atomically."""
+    predictions = load_predictions(
+        oracle_round.stages.path('predictions.json'))
+    dump_map_json(path, [MapJSONSample.from_elements(
+        token, MapElements(p.elements.labels, p.elements.points))
+                         for token, p in predictions.items()],
+                  meta=dict(label_set='oracle_conditions',
+                            oracle=oracle_round.oracle), with_scores=False)
+
+
 def main(argv=None):
     args = parse_args(argv)
     try:
-        cfg = with_self_training(Config.fromfile(args.config), SELF_TRAINING)
+        cfg = with_self_training(Config.fromfile(args.config),
+                                 args.self_training)
         cfg.merge_from_dict(args.cfg_options)
         init_default_scope(cfg.get('default_scope', 'maprf'))
         dataset = cfg.train_dataloader.dataset
         gt_file = osp.join(dataset.data_root, 'gt', 'train.json')
         oracle = dict(offset_xy=args.offset_xy, offset_z=args.offset_z,
-                      drop=args.drop, feature_dims=args.feature_dims,
-                      seed=args.seed)
-        report = OracleRound(cfg, args.out, oracle, gt_file,
-                             not args.quiet, ThreadGovernor()).run()
+                      noise=args.noise, drop=args.drop,
+                      spurious=args.spurious,
+                      feature_dims=args.feature_dims, seed=args.seed)
+        oracle_round = OracleRound(cfg, args.out, oracle, gt_file,
+                                   not args.quiet, ThreadGovernor())
+        report = oracle_round.run()
+        if args.conditions_out:
+            write_conditions(oracle_round, args.conditions_out)
     except (TypeError, KeyError, ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     print(json.dumps(report))

@@ -6,8 +6,8 @@ import pytest
 from projects.maprf.engine.round_stages import (background_rays,
                                                 dump_ray_pools,
                                                 frame_training_rays,
-                                                frames_at_offsets,
                                                 load_ray_pools)
+from projects.maprf.label_generators import frames_at_offsets
 from projects.maprf.structures import NO_CLASS, NO_INSTANCE
 
 

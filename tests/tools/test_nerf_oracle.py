@@ -1,6 +1,8 @@
-"""tools/nerf_oracle.py: the GT elements as a round's predictions (offsets
-and drops as asked), and a round from them whose untrained field gives
-labels on the elements."""
+"""tools/nerf_oracle.py: the GT elements as a round's predictions (offsets,
+noise, drops and false elements as asked), a round from them whose
+untrained field gives labels on the elements, and a multi-view round that
+moves offset conditions nearer the truth, its conditions written beside
+it."""
 import json
 import os.path as osp
 import subprocess
@@ -10,13 +12,22 @@ import numpy as np
 import pytest
 
 from projects.maprf.datasets import SyntheticMapDataset
-from projects.maprf.evaluation import chamfer_ap
+from projects.maprf.evaluation import chamfer_ap, element_distances
 from projects.maprf.structures import load_map_json
 
 sys.path.insert(0, osp.join(osp.dirname(__file__), '..', '..', 'tools'))
 from nerf_oracle import gt_predictions  # noqa: E402
 
 CONFIG = 'configs/mapqr/mapqr_tiny_synthetic_ipm.py'
+
+
+def _world_options(root):
+    """--cfg-options for the round on the module's world."""
+    return [f'train_dataloader.dataset.data_root={root}',
+            'train_dataloader.dataset.world.frames=20',
+            'train_dataloader.dataset.scenes.train=1',
+            'train_dataloader.dataset.scenes.val=1',
+            'train_dataloader.dataset.label_file=None']
 
 
 @pytest.fixture(scope='module')
@@ -42,21 +53,40 @@ def test_gt_predictions_offsets_and_drops(world):
     assert np.abs(shift[..., 2]).max() > 0.05
     none = gt_predictions(gt, dataset.data_list, 20, drop=1.0)
     assert all(len(p.elements) == 0 for p in none)
+    noisy = gt_predictions(gt, dataset.data_list, 20, noise=0.2)
+    shift = noisy[0].elements.points - first.points
+    assert 0.15 < shift.std() < 0.25 and np.ptp(shift[..., 2], axis=1).min() > 0
+
+
+def test_gt_predictions_add_false_elements_away_from_the_true(world):
+    root, dataset = world
+    gt = load_map_json(osp.join(root, 'gt', 'train.json'))
+    exact = gt_predictions(gt, dataset.data_list, 20)
+    extra = gt_predictions(gt, dataset.data_list, 20, spurious=0.5)
+    true_count = sum(len(p.elements) for p in exact)
+    false_count = sum(len(p.elements) for p in extra) - true_count
+    assert 0.3 * true_count < false_count < 0.7 * true_count
+    for real, more in zip(exact, extra):
+        n = len(real.elements)
+        np.testing.assert_allclose(more.elements.points[:n],
+                                   real.elements.points)
+        for false, label in zip(more.elements.points[n:],
+                                more.elements.labels[n:]):
+            # a copy of one of the frame's elements, moved 3-10 m in x-y
+            same = real.elements.points[real.elements.labels == label]
+            moved = np.linalg.norm((false - same)[..., :2], axis=-1)
+            assert np.ptp(moved, axis=1).min() < 1e-6
+            assert 3 - 1e-6 <= moved[:, 0].min() <= 10 + 1e-6
 
 
 def test_an_untrained_round_labels_the_elements(repo_root, world,
                                                 tmp_path):
     root, _ = world
     out = str(tmp_path / 'oracle.json')
-    options = [f'train_dataloader.dataset.data_root={root}',
-               'train_dataloader.dataset.world.frames=20',
-               'train_dataloader.dataset.scenes.train=1',
-               'train_dataloader.dataset.scenes.val=1',
-               'train_dataloader.dataset.label_file=None',
-               'self_training.rays.labelled=64',
-               'self_training.rays.background=64',
-               'self_training.nerf_train.epochs=0.001',
-               'self_training.labeler.max_rays=512']
+    options = _world_options(root) + [
+        'self_training.rays.labelled=64', 'self_training.rays.background=64',
+        'self_training.nerf_train.epochs=0.001',
+        'self_training.labeler.max_rays=512']
     proc = subprocess.run(
         [sys.executable, 'tools/nerf_oracle.py', '--config', CONFIG,
          '--out', out, '--quiet', '--cfg-options', *options],
@@ -71,3 +101,29 @@ def test_an_untrained_round_labels_the_elements(repo_root, world,
     assert set(labels.samples) == set(gt.samples)
     result = chamfer_ap(labels.samples, gt.samples, gt.classes, dims=3)
     assert result.mAP > 0.3, result.class_AP
+
+
+def test_a_multi_view_round_moves_offset_conditions_nearer(repo_root, world,
+                                                             tmp_path):
+    root, _ = world
+    out, conditions = str(tmp_path / 'mv.json'), str(tmp_path / 'cond.json')
+    options = _world_options(root)
+    proc = subprocess.run(
+        [sys.executable, 'tools/nerf_oracle.py', '--config', CONFIG,
+         '--out', out, '--quiet', '--offset-xy', '1.0', '--offset-z', '0.5',
+         '--self-training',
+         'configs/_base_/self_training/multi_view_cpu.py',
+         '--conditions-out', conditions, '--cfg-options', *options],
+        capture_output=True, text=True, cwd=repo_root)
+    assert proc.returncode == 0, proc.stderr
+    gt = load_map_json(osp.join(root, 'gt', 'train.json'))
+    given = load_map_json(conditions)
+    assert given.meta['label_set'] == 'oracle_conditions'
+    assert given.meta['oracle']['offset_xy'] == 1.0
+    labels = load_map_json(out)
+    assert labels.meta['generator']['generator'] == 'MultiViewLabeler'
+    before = element_distances(given.samples, gt.samples, dims=3)
+    after = element_distances(labels.samples, gt.samples, dims=3)
+    for name in ('divider', 'boundary'):
+        assert np.median(after.to_gt[name]) < 0.6 * np.median(
+            before.to_gt[name]), name

@@ -286,7 +286,8 @@ class SelfTrainingRound:
     def rays(self) -> dict:
         """Stage 3: every frame's training rays (``rays.npz``)."""
         spec = {**dict(aux_offsets=[-2.0, 2.0], labelled=1024,
-                       background=1024, tolerance=0.25, seed=0),
+                       background=1024, tolerance=0.25, min_baseline=4.0,
+                       seed=0),
                 **self.spec.get('rays', {})}
         settings = dict(data=self.data, rays=spec)
         if self._todo('rays', settings):
@@ -294,7 +295,7 @@ class SelfTrainingRound:
             pools = dict(make_ray_pools(
                 self.frames, spec['aux_offsets'], spec['labelled'],
                 spec['background'], spec['tolerance'], spec['seed'],
-                self.progress))
+                self.progress, spec['min_baseline']))
             dump_ray_pools(self.stages.path('rays.npz'), pools)
             self.stages.finish('rays', settings, ['rays.npz'], self._timed(
                 'rays', dict(frames=len(pools), rays=sum(

@@ -1,13 +1,45 @@
 """SceneFrames: the frames of one scene of a dataset, in order, with their
-neighbours, loaded on demand (what a label generator walks through)."""
+neighbours, loaded on demand (what a label generator walks through), and
+the one lookup of a frame's auxiliary frames (the IPM labels' scoring
+frames, the MC-NeRF's and the multi-view labeler's other views)."""
 from typing import Dict, Iterator, List, Optional, Sequence
 
 import numpy as np
 
-__all__ = ['SceneFrames', 'dataset_scenes']
+__all__ = ['SceneFrames', 'dataset_scenes', 'frames_at_offsets']
 
 #: Loaded frames kept per scene (a frame and its neighbours are reused).
 _CACHE_SIZE = 64
+
+
+def frames_at_offsets(timestamps: np.ndarray, offsets: Sequence[float],
+                      tolerance: float = 0.25) -> np.ndarray:
+    """The frames at time offsets from each frame of one scene.
+
+    Args:
+        timestamps (ndarray): (T,) the scene's frame times, seconds.
+        offsets (Sequence[float]): O offsets, seconds.
+        tolerance (float): the most a found frame's time may differ from
+            ``t + offset``, seconds.
+
+    Returns:
+        ndarray: (T, O) int64 frame indices, -1 where none is close
+        enough (or the offset is 0: the frame itself is not auxiliary).
+    """
+    times = np.asarray(timestamps, np.float64)
+    offsets = np.asarray(offsets, np.float64)
+    if not len(times) or not len(offsets):
+        return np.full((len(times), len(offsets)), -1, np.int64)
+    order = np.argsort(times, kind='stable')
+    target = times[:, None] + offsets[None]
+    right = np.clip(np.searchsorted(times[order], target), 1,
+                    max(len(times) - 1, 1))
+    left = right - 1
+    pick = np.where(np.abs(times[order][left] - target) <=
+                    np.abs(times[order][right] - target), left, right)
+    found = order[pick]
+    close = np.abs(times[found] - target) <= tolerance
+    return np.where(close & (offsets[None] != 0), found, -1)
 
 
 class SceneFrames:
@@ -58,27 +90,37 @@ class SceneFrames:
             self._cache[token] = self.dataset[self.dataset.index_of(token)]
         return self._cache[token]
 
-    def neighbours(self, info: dict, min_baseline: float = 0.0
-                   ) -> List[str]:
-        """The tokens of a frame's neighbours (its auxiliary offsets) that
-        are in the dataset.
+    def neighbours(self, info: dict, min_baseline: float = 0.0,
+                   offsets: Optional[Sequence[float]] = None,
+                   tolerance: float = 0.25) -> List[str]:
+        """The tokens of a frame's auxiliary frames that are in the
+        dataset: at its neighbour offsets (the sample contract's
+        ``neighbours``), or at ``offsets`` from its timestamp.
 
         Args:
             info (dict): the frame's info.
             min_baseline (float): where the ego moved less than this from
-                the frame to a neighbour (it stood still, or crept), the
-                first frame beyond that neighbour, in the same direction
-                of time, that lies at least this far from the frame takes
-                its place (the neighbour stays where no frame does); a
-                neighbour that duplicates another is dropped. Metres; 0
-                keeps the offsets as they are.
+                the frame to an auxiliary frame (it stood still, or crept),
+                the first frame beyond it, in the same direction of time,
+                that lies at least this far from the frame takes its place
+                (the auxiliary frame stays where no frame does); one that
+                duplicates another is dropped. Metres; 0 keeps the offsets
+                as they are.
+            offsets (Sequence[float], optional): time offsets, seconds
+                (None: the info's ``neighbours``).
+            tolerance (float): see :func:`frames_at_offsets`, seconds.
         """
-        tokens = [t for t in info['neighbours'].values()
-                  if t is not None and t in self._known]
-        if min_baseline <= 0 or not tokens:
-            return tokens
         order = self.tokens
         at = order.index(info['token'])
+        if offsets is None:
+            tokens = [t for t in info['neighbours'].values()
+                      if t is not None and t in self._known]
+        else:
+            times = np.array([i['timestamp'] for i in self.infos])
+            tokens = [order[j] for j in frames_at_offsets(
+                times, offsets, tolerance)[at] if j >= 0]
+        if min_baseline <= 0 or not tokens:
+            return tokens
         positions = self.poses[:, :3, 3]
         moved = np.linalg.norm(positions - positions[at], axis=1)
         out = []

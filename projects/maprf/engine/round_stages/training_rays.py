@@ -4,7 +4,9 @@ own and its auxiliary frames' labelled rays and of background rays
 
 Auxiliary frames are found from the timestamps, at any offsets (default
 -2 s and +2 s): the frame of the same scene whose timestamp is nearest to
-``t + offset``, if it is within ``tolerance``. Background rays are what
+``t + offset``, if it is within ``tolerance``, or the first beyond it at
+least ``min_baseline`` away where the ego stood still
+(:meth:`SceneFrames.neighbours`, as the IPM labels pick theirs). Background rays are what
 keeps density off places where no element is (notes/method.md, section 8):
 a density the field puts on a background ray of any view renders a class
 there and costs.
@@ -19,39 +21,9 @@ from ...structures import NO_CLASS, NO_INSTANCE, LabelledRays
 from ...utils import atomic_write
 
 __all__ = [
-    'frames_at_offsets', 'background_rays', 'frame_training_rays',
+    'background_rays', 'frame_training_rays',
     'make_ray_pools', 'dump_ray_pools', 'load_ray_pools'
 ]
-
-
-def frames_at_offsets(timestamps: np.ndarray, offsets: Sequence[float],
-                      tolerance: float = 0.25) -> np.ndarray:
-    """The frames at time offsets from each frame of one scene.
-
-    Args:
-        timestamps (ndarray): (T,) the scene's frame times, seconds.
-        offsets (Sequence[float]): O offsets, seconds.
-        tolerance (float): the most a found frame's time may differ from
-            ``t + offset``, seconds.
-
-    Returns:
-        ndarray: (T, O) int64 frame indices, -1 where none is close
-        enough (or the offset is 0: the frame itself is not auxiliary).
-    """
-    times = np.asarray(timestamps, np.float64)
-    offsets = np.asarray(offsets, np.float64)
-    if not len(times) or not len(offsets):
-        return np.full((len(times), len(offsets)), -1, np.int64)
-    order = np.argsort(times, kind='stable')
-    target = times[:, None] + offsets[None]
-    right = np.clip(np.searchsorted(times[order], target), 1,
-                    max(len(times) - 1, 1))
-    left = right - 1
-    pick = np.where(np.abs(times[order][left] - target) <=
-                    np.abs(times[order][right] - target), left, right)
-    found = order[pick]
-    close = np.abs(times[found] - target) <= tolerance
-    return np.where(close & (offsets[None] != 0), found, -1)
 
 
 def background_rays(sample: dict, count: int,
@@ -127,15 +99,14 @@ def frame_training_rays(samples: Sequence[dict], labelled: int,
     return out
 
 
-def _scene_pools(scene, offsets, tolerance, labelled, background, seed):
-    times = np.array([info['timestamp'] for info in scene.infos])
-    aux = frames_at_offsets(times, offsets, tolerance)
-    for t, info in enumerate(scene.infos):
+def _scene_pools(scene, offsets, tolerance, min_baseline, labelled,
+                 background, seed):
+    for info in scene.infos:
         # one random stream per frame: pools do not depend on the order
         rng = np.random.default_rng([seed, *map(ord, info['token'])])
         samples = [scene.sample(info['token'])] + [
-            scene.sample(scene.infos[a]['token']) for a in aux[t] if a >= 0
-        ]
+            scene.sample(t) for t in scene.neighbours(
+                info, min_baseline, offsets, tolerance)]
         yield info['token'], frame_training_rays(samples, labelled,
                                                  background, rng)
 
@@ -143,7 +114,7 @@ def _scene_pools(scene, offsets, tolerance, labelled, background, seed):
 def make_ray_pools(dataset, offsets: Sequence[float] = (-2.0, 2.0),
                    labelled: int = 1024, background: int = 1024,
                    tolerance: float = 0.25, seed: int = 0,
-                   progress: bool = True) -> Iterator[Tuple[str,
+                   progress: bool = True, min_baseline: float = 0.0) -> Iterator[Tuple[str,
                                                            LabelledRays]]:
     """The training rays of every frame of a dataset split, scene by scene
     (see :func:`frame_training_rays`).
@@ -156,6 +127,7 @@ def make_ray_pools(dataset, offsets: Sequence[float] = (-2.0, 2.0),
         tolerance (float): see :func:`frames_at_offsets`, seconds.
         seed (int): the pools' seed.
         progress (bool): show a progress bar.
+        min_baseline (float): see :meth:`SceneFrames.neighbours`, metres.
 
     Yields:
         tuple: token and its rays, in scene order.
@@ -165,7 +137,8 @@ def make_ray_pools(dataset, offsets: Sequence[float] = (-2.0, 2.0),
     with bar:
         for scene in dataset_scenes(dataset):
             for token, rays in _scene_pools(scene, offsets, tolerance,
-                                            labelled, background, seed):
+                                            min_baseline, labelled,
+                                            background, seed):
                 bar.update(1)
                 yield token, rays
 

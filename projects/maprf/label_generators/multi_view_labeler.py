@@ -1,0 +1,319 @@
+"""MultiViewLabeler: pseudo labels by moving each kept prediction to where
+its 2D instance's labels in the frame and its auxiliary frames agree (a
+CPU variant of the MC-NeRF round's job; docs/self_training.md,
+"Multi-view fitting").
+
+For every kept prediction matched to a 2D instance (Map-to-Ray
+Matching's ``instances``), a rigid offset is searched
+(:func:`fit_offsets`) that minimises the element's support cost in the
+views (the frame and its auxiliary frames, picked as the IPM labels pick
+theirs: :meth:`SceneFrames.neighbours` with ``min_baseline``) plus
+``anchor_weight`` times its mean robust distance from the instance's IPM
+points (the ground's prior: the views fix a line up to a move within the
+plane through the camera and the line, which for lines along the drive
+the auxiliary views hardly tilt; the ground model tells where in that
+plane a marking lies). The pseudo label is the moved element, clipped to
+the perception range, with its instance's class (the 2D labels' majority).
+
+Nothing is lost where the predictions are silent or wrong:
+
+- an instance of the frame that no kept prediction explains gets its IPM
+  labels (``fallback='ipm'``; ``'drop'``: none);
+- with ``max_cost``, a moved element whose support cost is still above
+  it is not kept, and its instance falls back the same way;
+- with ``compare_ipm``, an instance whose IPM labels label it better than
+  its moved elements (a lower mean support cost plus share of its pixels
+  in the frame left uncovered) takes its IPM labels: the round keeps the
+  better-supported of the new label and the one the loop started from, by
+  the 2D labels alone. Off by default: the views cannot see the errors
+  that matter most (a move within the plane of camera and line), and the
+  IPM labels' elevation was searched for exactly this agreement, so the
+  criterion favours them where they are wrong (docs/self_training.md,
+  "Multi-view fitting", has it measured).
+
+Inputs are the 2D labels, calibration, poses and the map model's
+predictions and matches: nothing here reads a 3D map.
+"""
+from typing import Dict, Optional, Sequence
+
+import numpy as np
+import torch
+
+from ..registry import LABEL_GENERATORS
+from ..structures import (NO_INSTANCE, InstanceMatches, MapElements,
+                          MapPrediction, clip_polyline, resample_polylines)
+from .base_label_generator import BaseLabelGenerator
+from .ipm_labeler import IPMLabeler
+from .multi_view_fit import (InstanceViews, fit_offsets, support_costs,
+                             visible_points)
+from .polyline_fitting import fit_instances
+from .scene_frames import SceneFrames
+
+__all__ = ['MultiViewLabeler']
+
+_FALLBACKS = ('drop', 'ipm')
+_SEARCH = dict(xy_range=2.4, xy_step=0.6, z_range=1.2, z_step=0.4, levels=3,
+               prior_weight=0.005)
+
+
+def _joined(parts: Sequence[MapElements], num_points: int) -> MapElements:
+    """The elements of several sets one after the other."""
+    parts = [p for p in parts if len(p)]
+    if not parts:
+        return MapElements.empty(num_points, 3)
+    return MapElements(np.concatenate([p.labels for p in parts]),
+                       np.concatenate([p.points for p in parts]))
+
+
+@LABEL_GENERATORS.register_module()
+class MultiViewLabeler(BaseLabelGenerator):
+    """Pseudo labels from kept predictions moved onto their multi-view
+    support (see the module's description).
+
+    Args:
+        predictions (dict): token -> the frame's MapPrediction.
+        matches (dict): token -> the frame's InstanceMatches (a matcher
+            that matches 2D instances; elements matched to none are not
+            labels).
+        ipm (dict, optional): :class:`IPMLabeler` arguments: the anchors,
+            the fallback and the auxiliary frames' ``min_baseline``
+            (default: the elevation labeler's defaults).
+        search (dict, optional): :func:`fit_offsets` grid and prior
+            (``xy_range``, ``xy_step``, ``z_range``, ``z_step``, metres;
+            ``levels``; ``prior_weight`` per square metre).
+        sigma (float): the views' robust error scale, radians (0.0075: 2
+            pixels of the default world's labels).
+        min_visible (float): views seeing a smaller share of an element's
+            points do not count.
+        anchor_weight (float): weight of the IPM points' distance (0: the
+            views alone).
+        anchor_sigma (float): its robust scale, metres.
+        max_cost (float, optional): moved elements costing more are
+            replaced by their instance's fallback (None: all kept).
+        compare_ipm (bool): an instance whose IPM labels label it better
+            than its moved elements (a lower mean support cost plus share
+            of its own-view pixels left uncovered) takes its IPM labels
+            instead.
+        fallback (str): 'ipm' or 'drop'.
+        pc_range (Sequence[float]): perception range (x_min, y_min, z_min,
+            x_max, y_max, z_max), ego frame, metres.
+        num_points (int): points per element, P.
+        provenance (dict, optional): JSON-ready provenance of the
+            predictions and matches, recorded in :meth:`settings`.
+    """
+
+    label_set = 'multi_view'
+
+    def __init__(self,
+                 predictions: Optional[Dict[str, MapPrediction]] = None,
+                 matches: Optional[Dict[str, InstanceMatches]] = None,
+                 ipm: Optional[dict] = None,
+                 search: Optional[dict] = None,
+                 sigma: float = 0.0075,
+                 min_visible: float = 0.25,
+                 anchor_weight: float = 1.0,
+                 anchor_sigma: float = 0.5,
+                 max_cost: Optional[float] = None,
+                 compare_ipm: bool = False,
+                 fallback: str = 'ipm',
+                 pc_range: Sequence[float] = (-30.0, -15.0, -5.0, 30.0, 15.0,
+                                              3.0),
+                 num_points: int = 20,
+                 provenance: Optional[dict] = None):
+        if fallback not in _FALLBACKS:
+            raise ValueError(f'fallback must be one of {_FALLBACKS}, got '
+                             f'{fallback!r}')
+        unknown = set(search or {}) - set(_SEARCH)
+        if unknown:
+            raise ValueError(f'unknown search settings {sorted(unknown)}; '
+                             f'known: {sorted(_SEARCH)}')
+        if sigma <= 0 or anchor_sigma <= 0 or anchor_weight < 0:
+            raise ValueError(f'sigma and anchor_sigma must be > 0 and '
+                             f'anchor_weight >= 0, got {sigma}, '
+                             f'{anchor_sigma} and {anchor_weight}')
+        self.predictions = predictions or {}
+        self.matches = matches or {}
+        self.ipm_cfg = dict(ipm or {})
+        self.ipm = IPMLabeler(**self.ipm_cfg)
+        self.search = {**_SEARCH, **(search or {})}
+        self.sigma = float(sigma)
+        self.min_visible = float(min_visible)
+        self.anchor_weight = float(anchor_weight)
+        self.anchor_sigma = float(anchor_sigma)
+        self.max_cost = max_cost
+        self.compare_ipm = bool(compare_ipm)
+        self.fallback = fallback
+        self.pc_range = tuple(float(v) for v in pc_range)
+        self.num_points = num_points
+        self.provenance = dict(provenance or {})
+        #: counts over the frames labelled so far: kept predictions
+        #: ``moved`` (and ``replaced`` by their fallback, over
+        #: ``max_cost``), instances whose IPM labels were ``ipm_better``,
+        #: frame ``instances`` and those labelled by the ``fallback``;
+        #: ``cost_before`` and ``cost_after``: the moved elements' summed
+        #: support costs
+        self.stats = dict(frames=0, moved=0, replaced=0, ipm_better=0,
+                          instances=0, fallback=0, cost_before=0.0,
+                          cost_after=0.0)
+
+    def description(self) -> str:
+        return 'multi-view pseudo labels'
+
+    def settings(self) -> dict:
+        """The labeler's settings and its inputs' provenance."""
+        return dict(generator='MultiViewLabeler', ipm=self.ipm.settings(),
+                    search=dict(self.search), sigma=self.sigma,
+                    min_visible=self.min_visible,
+                    anchor_weight=self.anchor_weight,
+                    anchor_sigma=self.anchor_sigma, max_cost=self.max_cost,
+                    compare_ipm=self.compare_ipm, fallback=self.fallback, pc_range=list(self.pc_range),
+                    num_points=self.num_points, **self.provenance)
+
+    def _in_range(self, points: np.ndarray) -> np.ndarray:
+        x_min, y_min, _, x_max, y_max, _ = self.pc_range
+        return ((points[:, 0] >= x_min) & (points[:, 0] <= x_max)
+                & (points[:, 1] >= y_min) & (points[:, 1] <= y_max))
+
+    def _clipped(self, labels: np.ndarray, points: np.ndarray
+                 ) -> MapElements:
+        """Elements cut to the perception range and resampled."""
+        box = (self.pc_range[0], self.pc_range[1], self.pc_range[3],
+               self.pc_range[4])
+        kept_labels, lines = [], []
+        for label, line in zip(labels.tolist(), points):
+            for piece in clip_polyline(line, box, 1.0):
+                kept_labels.append(label)
+                lines.append(piece)
+        if not lines:
+            return MapElements.empty(self.num_points, 3)
+        return MapElements(kept_labels,
+                           resample_polylines(lines, self.num_points))
+
+    def _score(self, views: InstanceViews, k: int,
+               points: np.ndarray) -> float:
+        """How well an element set labels instance ``k``: the mean support
+        cost of its elements plus the share of the instance's pixels in
+        the frame's own view that it leaves uncovered (lower is
+        better)."""
+        lines = torch.from_numpy(points.astype(np.float64))
+        rows = views.rows(np.full(len(points), k))
+        visible = visible_points(lines, rows, views, self.min_visible)
+        cost = support_costs(lines[:, None], rows, views, visible,
+                             self.sigma)[:, 0].mean().item()
+        dense = resample_polylines(points, 4 * self.num_points)
+        return cost + 1.0 - views.coverage(dense, int(rows[0]))
+
+    def _ipm_better(self, views: InstanceViews, ipm_points: tuple,
+                    owners: np.ndarray, moved: np.ndarray,
+                    keep: np.ndarray) -> np.ndarray:
+        """The moved elements whose instance's IPM labels label it better
+        (:meth:`_score`) than they do together.
+
+        Returns:
+            tuple: ``worse`` (F,) bool, and the IPM labels that replace
+            them (MapElements).
+        """
+        points, classes, instances = ipm_points
+        worse = np.zeros(len(owners), bool)
+        better = []
+        for k in np.unique(owners[keep]):
+            mask = instances == k
+            ipm = fit_instances(points[mask], instances[mask], classes[mask],
+                                self.pc_range, self.num_points)
+            mine = keep & (owners == k)
+            if len(ipm) and (self._score(views, k, ipm.points)
+                             < self._score(views, k, moved[mine])):
+                worse |= mine
+                better.append(ipm)
+                self.stats['ipm_better'] += 1
+        return worse, _joined(better, self.num_points)
+
+    def label_frame(self, samples: Sequence[dict], conditions: MapPrediction,
+                    matches: InstanceMatches, ipm_points: tuple
+                    ) -> MapElements:
+        """Pseudo labels of one frame.
+
+        Args:
+            samples (Sequence[dict]): the frame, then its auxiliary frames
+                (sample contract, 2D labels loaded).
+            conditions (MapPrediction): its kept predictions
+                (``matches.select`` of its prediction).
+            matches (InstanceMatches): the frame's matches.
+            ipm_points (tuple): the frame's IPM points, classes and
+                instances (:meth:`IPMLabeler.frame_points`).
+
+        Returns:
+            MapElements: (N, P, 3) ego frame, no scores.
+        """
+        views = InstanceViews.from_samples(samples)
+        points, classes, instances = ipm_points
+        near = self._in_range(points)
+        rows = views.rows(matches.instances)
+        fit = (rows >= 0) & (matches.instances != NO_INSTANCE)
+        elements = torch.from_numpy(
+            conditions.elements.points[fit].astype(np.float64))
+        anchors = [torch.from_numpy(points[near & (instances == k)])
+                   for k in matches.instances[fit]]
+        offsets, costs, start = fit_offsets(
+            elements, rows[fit], views, sigma=self.sigma,
+            min_visible=self.min_visible, anchors=anchors,
+            anchor_weight=self.anchor_weight,
+            anchor_sigma=self.anchor_sigma, **self.search)
+        costs = costs.numpy()
+        keep = (np.ones(len(costs), bool) if self.max_cost is None else
+                costs <= self.max_cost)
+        self.stats['replaced'] += int((~keep).sum())
+        lines = (elements + offsets[:, None]).numpy()
+        explained = matches.instances[fit][keep]
+        better = MapElements.empty(self.num_points, 3)
+        if self.compare_ipm:
+            worse, better = self._ipm_better(views, ipm_points,
+                                             matches.instances[fit], lines,
+                                             keep)
+            keep &= ~worse
+        moved = _joined([self._clipped(views.labels[rows[fit]][keep],
+                                       lines[keep]), better],
+                        self.num_points)
+        own = views.instances[(views.slots[:, 0] >= 0).any(-1)]
+        missing = np.setdiff1d(own, explained)
+        self.stats['frames'] += 1
+        self.stats['moved'] += int(fit.sum())
+        self.stats['instances'] += len(own)
+        self.stats['cost_before'] += float(start.sum())
+        self.stats['cost_after'] += float(costs.sum())
+        if self.fallback == 'drop' or not len(missing):
+            return moved
+        rest = np.isin(instances, missing)
+        self.stats['fallback'] += len(np.unique(instances[rest]))
+        backup = (fit_instances(points[rest], instances[rest],
+                                classes[rest], self.pc_range,
+                                self.num_points) if rest.any() else
+                  MapElements.empty(self.num_points, 3))
+        return _joined([moved, backup], self.num_points)
+
+    def label_scene(self, scene: SceneFrames) -> Dict[str, MapElements]:
+        """Pseudo labels of every frame of a scene (each frame needs its
+        predictions and matches)."""
+        ground = self.ipm.scene_ground_height(scene.data_meta)
+        surface = (self.ipm.scene_surface(scene.poses, ground)
+                   if self.ipm.uses_surface else None)
+        out = {}
+        for info in scene.infos:
+            token = info['token']
+            if token not in self.predictions or token not in self.matches:
+                raise ValueError(f'{token}: no predictions or matches for '
+                                 'this frame')
+            matches = self.matches[token]
+            try:
+                sample = scene.sample(token)
+                others = [scene.sample(t) for t in scene.neighbours(
+                    info, self.ipm.min_baseline)]
+                ipm_points = self.ipm.frame_points(
+                    sample, others if self.ipm.mode != 'flat' else [],
+                    surface, ground)
+                out[token] = self.label_frame(
+                    [sample] + others, matches.select(self.predictions[token]),
+                    matches, ipm_points)
+            except (ValueError, IndexError, KeyError) as e:
+                raise ValueError(f'{token}: {e}') from e
+        return out

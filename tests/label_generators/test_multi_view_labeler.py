@@ -1,0 +1,119 @@
+"""MultiViewLabeler on a painted scene of three frames: a prediction
+misplaced along its own rays is moved back by the auxiliary frames, an
+instance no prediction explains keeps its IPM labels, and the options."""
+import numpy as np
+import pytest
+
+from projects.maprf.label_generators import SceneFrames
+from projects.maprf.registry import LABEL_GENERATORS
+from projects.maprf.structures import (InstanceMatches, MapElements,
+                                       MapPrediction)
+
+from test_multi_view_fit import ACROSS, ALONG_RAYS, _frame, _line
+
+ALONG = _line([6, -3, 0.0], [28, -3, 0.0], 3000)  # along the drive
+XS = (0.0, -10.0, 8.0)
+
+
+class _Scene:
+    """Three painted frames of scene 's' (the dataset interface that
+    :class:`SceneFrames` reads)."""
+
+    data_meta = dict(ego_height=0.0)
+
+    def __init__(self):
+        self.frames = [_frame(f's/{i}', x, [(5, 0, ACROSS), (6, 2, ALONG)])
+                       for i, x in enumerate(XS)]
+        self.data_list = [
+            dict(token=f['token'], scene='s', frame_index=i,
+                 timestamp=float(i), ego2global=f['ego2global'].tolist(),
+                 neighbours={'-2.0': 's/1', '2.0': 's/2'} if i == 0 else {})
+            for i, f in enumerate(self.frames)]
+
+    def index_of(self, token):
+        return int(token.split('/')[1])
+
+    def __getitem__(self, index):
+        return self.frames[index]
+
+
+def _labeler(ipm=dict(mode='flat', ground_height=0.0), **kwargs):
+    prediction = MapPrediction('s/0', MapElements(
+        [0], ALONG_RAYS[None], [0.9]))
+    matches = InstanceMatches('s/0', 1, [0], [5], [5], [0], [0.1], [0.1],
+                              [0.0])
+    others = {f's/{i}': MapPrediction(f's/{i}', MapElements.empty(20, 3))
+              for i in (1, 2)}
+    empty = {f's/{i}': InstanceMatches.empty(f's/{i}', 0) for i in (1, 2)}
+    return LABEL_GENERATORS.build(
+        dict(type='MultiViewLabeler', ipm=ipm, **kwargs),
+        default_args=dict(predictions={'s/0': prediction, **others},
+                          matches={'s/0': matches, **empty},
+                          provenance=dict(round=1)))
+
+
+def _labels(labeler):
+    return labeler.label_scene(SceneFrames(_Scene(), 's', [0, 1, 2]))
+
+
+def test_a_misplaced_prediction_is_moved_back_by_the_auxiliary_frames():
+    labeler = _labeler(anchor_weight=0.0)
+    assert not labeler.needs_nerf
+    assert labeler.settings()['generator'] == 'MultiViewLabeler'
+    assert labeler.settings()['round'] == 1
+    labels = _labels(labeler)['s/0']
+    moved = labels.points[labels.labels == 0]
+    assert len(moved) == 1
+    assert ALONG_RAYS[:, 0].mean() < 13.0  # the prediction: 1.1 m near
+    assert abs(moved[0][:, 0].mean() - 14.0) < 0.25
+    assert abs(moved[0][:, 2].mean()) < 0.1
+    # the along-the-drive boundary no prediction explains: its IPM labels
+    backup = labels.points[labels.labels == 2]
+    assert len(backup) == 1
+    np.testing.assert_allclose(backup[0][:, 1], -3.0, atol=0.2)
+    stats = labeler.stats
+    assert stats['frames'] == 3 and stats['moved'] == 1
+    # frame 0's boundary, and both instances of the other frames
+    assert stats['fallback'] == 5 and stats['instances'] == 6
+    assert stats['cost_after'] < stats['cost_before']
+
+
+def test_the_fallback_and_the_cost_gate():
+    dropped = _labels(_labeler(fallback='drop'))
+    assert dropped['s/0'].labels.tolist() == [0]
+    assert len(dropped['s/1']) == 0
+    # a gate no element passes: the crossing line's instance falls back
+    gated = _labeler(max_cost=0.0)
+    labels = _labels(gated)['s/0']
+    assert sorted(labels.labels.tolist()) == [0, 2]
+    assert gated.stats['replaced'] == 1
+    line = labels.points[labels.labels == 0][0]
+    np.testing.assert_allclose(line[:, 0], 14.0, atol=0.3)  # flat IPM
+
+
+def test_an_instance_keeps_the_better_supported_of_moved_and_ipm_labels():
+    """The views alone leave the moved line a little off; the flat IPM
+    labels of this flat ground are exact, and label the instance better:
+    they are kept. IPM on a ground 0.5 m too high (every line too near)
+    labels it worse: the moved line is kept."""
+    exact = _labeler(anchor_weight=0.0, fallback='drop', compare_ipm=True)
+    labels = _labels(exact)['s/0']
+    assert exact.stats['ipm_better'] == 1
+    line = labels.points[labels.labels == 0][0]
+    np.testing.assert_allclose(line[:, 0], 14.0, atol=0.15)
+    high = _labeler(anchor_weight=0.0, fallback='drop', compare_ipm=True,
+                    ipm=dict(mode='flat', ground_height=0.5))
+    labels = _labels(high)['s/0']
+    assert high.stats['ipm_better'] == 0
+    assert abs(labels.points[labels.labels == 0][0][:, 0].mean() - 14) < 0.25
+
+
+def test_bad_settings_and_missing_inputs_are_refused():
+    with pytest.raises(ValueError, match='fallback'):
+        _labeler(fallback='nerf')
+    with pytest.raises(ValueError, match='xy_rang'):
+        _labeler(search=dict(xy_rang=1.0))
+    labeler = LABEL_GENERATORS.build(
+        dict(type='MultiViewLabeler', ipm=dict(mode='flat')))
+    with pytest.raises(ValueError, match='s/0: no predictions'):
+        _labels(labeler)
