@@ -78,6 +78,20 @@ def test_a_misplaced_prediction_is_moved_back_by_the_auxiliary_frames():
     assert stats['cost_after'] < stats['cost_before']
 
 
+def test_the_views_auxiliary_frames_at_time_offsets():
+    """Frame 0's views at +1 s and +2 s (frames 1 and 2: 10 m behind,
+    8 m ahead) correct the prediction, +2 s alone in part, the frame alone
+    not at all."""
+    def moved(offsets):
+        labels = _labels(_labeler(anchor_weight=0.0, aux_offsets=offsets))
+        line = labels['s/0'].points[labels['s/0'].labels == 0][0]
+        return line[:, 0].mean()
+
+    assert abs(moved([1.0, 2.0]) - 14.0) < 0.25
+    assert moved([]) < 13.1 < moved([2.0])
+    assert _labeler(aux_offsets=(2, )).settings()['aux_offsets'] == [2.0]
+
+
 def test_the_fallback_and_the_cost_gate():
     dropped = _labels(_labeler(fallback='drop'))
     assert dropped['s/0'].labels.tolist() == [0]

@@ -78,6 +78,10 @@ class MultiViewLabeler(BaseLabelGenerator):
         ipm (dict, optional): :class:`IPMLabeler` arguments: the anchors,
             the fallback and the auxiliary frames' ``min_baseline``
             (default: the elevation labeler's defaults).
+        aux_offsets (Sequence[float], optional): the views' auxiliary
+            frames at these time offsets, seconds (None: the IPM labels'
+            own, the sample contract's neighbours; ``[]``: the frame
+            alone); the IPM points keep theirs.
         search (dict, optional): :func:`fit_offsets` grid and prior
             (``xy_range``, ``xy_step``, ``z_range``, ``z_step``, metres;
             ``levels``; ``prior_weight`` per square metre).
@@ -108,6 +112,7 @@ class MultiViewLabeler(BaseLabelGenerator):
                  predictions: Optional[Dict[str, MapPrediction]] = None,
                  matches: Optional[Dict[str, InstanceMatches]] = None,
                  ipm: Optional[dict] = None,
+                 aux_offsets: Optional[Sequence[float]] = None,
                  search: Optional[dict] = None,
                  sigma: float = 0.0075,
                  min_visible: float = 0.25,
@@ -135,6 +140,8 @@ class MultiViewLabeler(BaseLabelGenerator):
         self.matches = matches or {}
         self.ipm_cfg = dict(ipm or {})
         self.ipm = IPMLabeler(**self.ipm_cfg)
+        self.aux_offsets = (None if aux_offsets is None else
+                            [float(t) for t in aux_offsets])
         self.search = {**_SEARCH, **(search or {})}
         self.sigma = float(sigma)
         self.min_visible = float(min_visible)
@@ -162,7 +169,7 @@ class MultiViewLabeler(BaseLabelGenerator):
     def settings(self) -> dict:
         """The labeler's settings and its inputs' provenance."""
         return dict(generator='MultiViewLabeler', ipm=self.ipm.settings(),
-                    search=dict(self.search), sigma=self.sigma,
+                    aux_offsets=self.aux_offsets, search=dict(self.search), sigma=self.sigma,
                     min_visible=self.min_visible,
                     anchor_weight=self.anchor_weight,
                     anchor_sigma=self.anchor_sigma, max_cost=self.max_cost,
@@ -306,14 +313,15 @@ class MultiViewLabeler(BaseLabelGenerator):
             matches = self.matches[token]
             try:
                 sample = scene.sample(token)
-                others = [scene.sample(t) for t in scene.neighbours(
-                    info, self.ipm.min_baseline)]
                 ipm_points = self.ipm.frame_points(
-                    sample, others if self.ipm.mode != 'flat' else [],
+                    sample, [scene.sample(t) for t in
+                             self.ipm.neighbour_tokens(scene, info)],
                     surface, ground)
+                views = [sample] + [scene.sample(t) for t in scene.neighbours(
+                    info, self.ipm.min_baseline, self.aux_offsets)]
                 out[token] = self.label_frame(
-                    [sample] + others, matches.select(self.predictions[token]),
-                    matches, ipm_points)
+                    views, matches.select(self.predictions[token]), matches,
+                    ipm_points)
             except (ValueError, IndexError, KeyError) as e:
                 raise ValueError(f'{token}: {e}') from e
         return out
