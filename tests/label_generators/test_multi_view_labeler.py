@@ -21,9 +21,8 @@ class _Scene:
 
     data_meta = dict(ego_height=0.0)
 
-    def __init__(self):
-        self.frames = [_frame(f's/{i}', x, [(5, 0, ACROSS), (6, 2, ALONG)])
-                       for i, x in enumerate(XS)]
+    def __init__(self, lines=((5, 0, ACROSS), (6, 2, ALONG))):
+        self.frames = [_frame(f's/{i}', x, lines) for i, x in enumerate(XS)]
         self.data_list = [
             dict(token=f['token'], scene='s', frame_index=i,
                  timestamp=float(i), ego2global=f['ego2global'].tolist(),
@@ -120,6 +119,40 @@ def test_an_instance_keeps_the_better_supported_of_moved_and_ipm_labels():
     labels = _labels(high)['s/0']
     assert high.stats['ipm_better'] == 0
     assert abs(labels.points[labels.labels == 0][0][:, 0].mean() - 14) < 0.25
+
+
+def test_the_pieces_of_an_instance_no_prediction_covers_come_from_ipm():
+    """A boundary seen in two pieces (one instance id), only the near
+    one predicted: with ``fill_gaps`` its far piece comes from the IPM
+    labels, without it the instance has the predicted piece only."""
+    near, far = _line([6, 3, 0.0], [12, 3, 0.0], 1000), _line(
+        [24, 3, 0.0], [29, 3, 0.0], 1000)  # beyond split_curves' 10 m gap
+    scene = _Scene([(7, 2, np.concatenate([near, far]))])
+    predicted = _line([6, 3, 0.0], [12, 3, 0.0], 20)
+
+    def labels(**kwargs):
+        labeler = LABEL_GENERATORS.build(
+            dict(type='MultiViewLabeler',
+                 ipm=dict(mode='flat', ground_height=0.0), **kwargs),
+            default_args=dict(
+                predictions={'s/0': MapPrediction('s/0', MapElements(
+                    [2], predicted[None], [0.9]))},
+                matches={'s/0': InstanceMatches('s/0', 1, [0], [7], [7],
+                                                [0], [0.1], [0.1], [0.0])}))
+        frame = scene.frames[0]
+        views = [frame] + scene.frames[1:]
+        ipm = labeler.ipm.frame_points(frame, [], None, 0.0)
+        matches = labeler.matches['s/0']
+        out = labeler.label_frame(views, matches.select(
+            labeler.predictions['s/0']), matches, ipm)
+        return out, labeler.stats
+
+    filled, stats = labels()
+    assert stats['gaps'] == 1 and len(filled) == 2
+    starts = sorted(filled.points[:, :, 0].min(1).round())
+    assert starts[0] <= 7 and 23 <= starts[1] <= 25
+    alone, stats = labels(fill_gaps=None)
+    assert stats['gaps'] == 0 and len(alone) == 1
 
 
 def test_bad_settings_and_missing_inputs_are_refused():

@@ -18,7 +18,10 @@ the perception range, with its instance's class (the 2D labels' majority).
 Nothing is lost where the predictions are silent or wrong:
 
 - an instance of the frame that no kept prediction explains gets its IPM
-  labels (``fallback='ipm'``; ``'drop'``: none);
+  labels (``fallback='ipm'``; ``'drop'``: none), and the IPM pieces of an
+  explained one that lie away from its moved elements are added
+  (``fill_gaps``: a boundary ring seen in pieces, only some of them
+  predicted);
 - with ``max_cost``, a moved element whose support cost is still above
   it is not kept, and its instance falls back the same way;
 - with ``compare_ipm``, an instance whose IPM labels label it better than
@@ -98,6 +101,10 @@ class MultiViewLabeler(BaseLabelGenerator):
             than its moved elements (a lower mean support cost plus share
             of its own-view pixels left uncovered) takes its IPM labels
             instead.
+        fill_gaps (float, optional): an explained instance's IPM pieces
+            whose median distance from its moved elements is above this
+            are added (the parts no kept prediction covers), metres (None:
+            none).
         fallback (str): 'ipm' or 'drop'.
         pc_range (Sequence[float]): perception range (x_min, y_min, z_min,
             x_max, y_max, z_max), ego frame, metres.
@@ -120,6 +127,7 @@ class MultiViewLabeler(BaseLabelGenerator):
                  anchor_sigma: float = 0.5,
                  max_cost: Optional[float] = None,
                  compare_ipm: bool = False,
+                 fill_gaps: Optional[float] = 2.0,
                  fallback: str = 'ipm',
                  pc_range: Sequence[float] = (-30.0, -15.0, -5.0, 30.0, 15.0,
                                               3.0),
@@ -149,6 +157,7 @@ class MultiViewLabeler(BaseLabelGenerator):
         self.anchor_sigma = float(anchor_sigma)
         self.max_cost = max_cost
         self.compare_ipm = bool(compare_ipm)
+        self.fill_gaps = None if fill_gaps is None else float(fill_gaps)
         self.fallback = fallback
         self.pc_range = tuple(float(v) for v in pc_range)
         self.num_points = num_points
@@ -156,11 +165,12 @@ class MultiViewLabeler(BaseLabelGenerator):
         #: counts over the frames labelled so far: kept predictions
         #: ``moved`` (and ``replaced`` by their fallback, over
         #: ``max_cost``), instances whose IPM labels were ``ipm_better``,
-        #: frame ``instances`` and those labelled by the ``fallback``;
+        #: IPM pieces added in ``gaps``, frame ``instances`` and those
+        #: labelled by the ``fallback``;
         #: ``cost_before`` and ``cost_after``: the moved elements' summed
         #: support costs
         self.stats = dict(frames=0, moved=0, replaced=0, ipm_better=0,
-                          instances=0, fallback=0, cost_before=0.0,
+                          gaps=0, instances=0, fallback=0, cost_before=0.0,
                           cost_after=0.0)
 
     def description(self) -> str:
@@ -173,7 +183,8 @@ class MultiViewLabeler(BaseLabelGenerator):
                     min_visible=self.min_visible,
                     anchor_weight=self.anchor_weight,
                     anchor_sigma=self.anchor_sigma, max_cost=self.max_cost,
-                    compare_ipm=self.compare_ipm, fallback=self.fallback, pc_range=list(self.pc_range),
+                    compare_ipm=self.compare_ipm, fill_gaps=self.fill_gaps,
+                    fallback=self.fallback, pc_range=list(self.pc_range),
                     num_points=self.num_points, **self.provenance)
 
     def _in_range(self, points: np.ndarray) -> np.ndarray:
@@ -235,6 +246,32 @@ class MultiViewLabeler(BaseLabelGenerator):
                 self.stats['ipm_better'] += 1
         return worse, _joined(better, self.num_points)
 
+    def _gaps(self, ipm_points: tuple, owners: np.ndarray, moved: np.ndarray,
+              keep: np.ndarray) -> MapElements:
+        """The IPM pieces of explained instances that lie away from their
+        moved elements (median distance of their points above
+        ``fill_gaps`` metres): the parts of an instance (a boundary ring
+        seen in pieces) that no kept prediction covers."""
+        points, classes, instances = ipm_points
+        pieces = []
+        for k in np.unique(owners[keep]):
+            mask = instances == k
+            ipm = fit_instances(points[mask], instances[mask], classes[mask],
+                                self.pc_range, self.num_points)
+            if not len(ipm):
+                continue
+            mine = resample_polylines(moved[keep & (owners == k)],
+                                      4 * self.num_points).reshape(-1, 3)
+            dense = resample_polylines(ipm.points, 4 * self.num_points)
+            near = np.linalg.norm(dense[:, :, None] - mine[None, None],
+                                  axis=-1).min(-1)  # (E, Q)
+            away = np.median(near, axis=1) > self.fill_gaps
+            if away.any():
+                pieces.append(MapElements(ipm.labels[away],
+                                          ipm.points[away]))
+                self.stats['gaps'] += int(away.sum())
+        return _joined(pieces, self.num_points)
+
     def label_frame(self, samples: Sequence[dict], conditions: MapPrediction,
                     matches: InstanceMatches, ipm_points: tuple
                     ) -> MapElements:
@@ -278,8 +315,11 @@ class MultiViewLabeler(BaseLabelGenerator):
                                              matches.instances[fit], lines,
                                              keep)
             keep &= ~worse
+        gaps = (self._gaps(ipm_points, matches.instances[fit], lines, keep)
+                if self.fill_gaps is not None else
+                MapElements.empty(self.num_points, 3))
         moved = _joined([self._clipped(views.labels[rows[fit]][keep],
-                                       lines[keep]), better],
+                                       lines[keep]), better, gaps],
                         self.num_points)
         own = views.instances[(views.slots[:, 0] >= 0).any(-1)]
         missing = np.setdiff1d(own, explained)
