@@ -56,7 +56,7 @@ def _labels(labeler):
 
 
 def test_a_misplaced_prediction_is_moved_back_by_the_auxiliary_frames():
-    labeler = _labeler(anchor_weight=0.0)
+    labeler = _labeler(anchor_weight=0.0, compare_ipm=False)
     assert not labeler.needs_nerf
     assert labeler.settings()['generator'] == 'MultiViewLabeler'
     assert labeler.settings()['round'] == 1
@@ -82,7 +82,8 @@ def test_the_views_auxiliary_frames_at_time_offsets():
     8 m ahead) correct the prediction, +2 s alone in part, the frame alone
     not at all."""
     def moved(offsets):
-        labels = _labels(_labeler(anchor_weight=0.0, aux_offsets=offsets))
+        labels = _labels(_labeler(anchor_weight=0.0, aux_offsets=offsets,
+                                  compare_ipm=False))
         line = labels['s/0'].points[labels['s/0'].labels == 0][0]
         return line[:, 0].mean()
 
@@ -92,11 +93,11 @@ def test_the_views_auxiliary_frames_at_time_offsets():
 
 
 def test_the_fallback_and_the_cost_gate():
-    dropped = _labels(_labeler(fallback='drop'))
+    dropped = _labels(_labeler(fallback='drop', compare_ipm=False))
     assert dropped['s/0'].labels.tolist() == [0]
     assert len(dropped['s/1']) == 0
     # a gate no element passes: the crossing line's instance falls back
-    gated = _labeler(max_cost=0.0)
+    gated = _labeler(max_cost=0.0, compare_ipm=False)
     labels = _labels(gated)['s/0']
     assert sorted(labels.labels.tolist()) == [0, 2]
     assert gated.stats['replaced'] == 1
@@ -132,7 +133,7 @@ def test_the_pieces_of_an_instance_no_prediction_covers_come_from_ipm():
 
     def labels(**kwargs):
         labeler = LABEL_GENERATORS.build(
-            dict(type='MultiViewLabeler',
+            dict(type='MultiViewLabeler', compare_ipm=False,
                  ipm=dict(mode='flat', ground_height=0.0), **kwargs),
             default_args=dict(
                 predictions={'s/0': MapPrediction('s/0', MapElements(

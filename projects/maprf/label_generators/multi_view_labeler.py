@@ -28,11 +28,12 @@ Nothing is lost where the predictions are silent or wrong:
   its moved elements (a lower mean support cost plus share of its pixels
   in the frame left uncovered) takes its IPM labels: the round keeps the
   better-supported of the new label and the one the loop started from, by
-  the 2D labels alone. Off by default: the views cannot see the errors
-  that matter most (a move within the plane of camera and line), and the
-  IPM labels' elevation was searched for exactly this agreement, so the
-  criterion favours them where they are wrong (docs/self_training.md,
-  "Multi-view fitting", has it measured).
+  the 2D labels alone. On the real round 1 it keeps the labels at the IPM
+  labels' level (0.374 3D mAP on 13 scenes, IPM 0.378, 0.302 without
+  it); from GT conditions it costs a little, since the views cannot see
+  the errors that matter most (a move within the plane of camera and
+  line) and the IPM elevation was searched for exactly this agreement
+  (docs/benchmarks.md, "What the field adds").
 
 Inputs are the 2D labels, calibration, poses and the map model's
 predictions and matches: nothing here reads a 3D map.
@@ -126,7 +127,7 @@ class MultiViewLabeler(BaseLabelGenerator):
                  anchor_weight: float = 1.0,
                  anchor_sigma: float = 0.5,
                  max_cost: Optional[float] = None,
-                 compare_ipm: bool = False,
+                 compare_ipm: bool = True,
                  fill_gaps: Optional[float] = 2.0,
                  fallback: str = 'ipm',
                  pc_range: Sequence[float] = (-30.0, -15.0, -5.0, 30.0, 15.0,
