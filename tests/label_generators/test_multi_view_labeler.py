@@ -148,11 +148,11 @@ def test_the_pieces_of_an_instance_no_prediction_covers_come_from_ipm():
             labeler.predictions['s/0']), matches, ipm)
         return out, labeler.stats
 
-    filled, stats = labels()
+    filled, stats = labels(fill_gaps=2.0)
     assert stats['gaps'] == 1 and len(filled) == 2
     starts = sorted(filled.points[:, :, 0].min(1).round())
     assert starts[0] <= 7 and 23 <= starts[1] <= 25
-    alone, stats = labels(fill_gaps=None)
+    alone, stats = labels()
     assert stats['gaps'] == 0 and len(alone) == 1
 
 

@@ -18,10 +18,10 @@ the perception range, with its instance's class (the 2D labels' majority).
 Nothing is lost where the predictions are silent or wrong:
 
 - an instance of the frame that no kept prediction explains gets its IPM
-  labels (``fallback='ipm'``; ``'drop'``: none), and the IPM pieces of an
-  explained one that lie away from its moved elements are added
-  (``fill_gaps``: a boundary ring seen in pieces, only some of them
-  predicted);
+  labels (``fallback='ipm'``; ``'drop'``: none), and with ``fill_gaps``
+  the IPM pieces of an explained one that lie away from its moved
+  elements are added (a boundary ring seen in pieces, only some of them
+  predicted; off by default: from GT conditions it added duplicates);
 - with ``max_cost``, a moved element whose support cost is still above
   it is not kept, and its instance falls back the same way;
 - with ``compare_ipm``, an instance whose IPM labels label it better than
@@ -128,7 +128,7 @@ class MultiViewLabeler(BaseLabelGenerator):
                  anchor_sigma: float = 0.5,
                  max_cost: Optional[float] = None,
                  compare_ipm: bool = True,
-                 fill_gaps: Optional[float] = 2.0,
+                 fill_gaps: Optional[float] = None,
                  fallback: str = 'ipm',
                  pc_range: Sequence[float] = (-30.0, -15.0, -5.0, 30.0, 15.0,
                                               3.0),
@@ -222,9 +222,16 @@ class MultiViewLabeler(BaseLabelGenerator):
         dense = resample_polylines(points, 4 * self.num_points)
         return cost + 1.0 - views.coverage(dense, int(rows[0]))
 
+    def _instance_ipm(self, ipm_points: tuple, k: int) -> MapElements:
+        """The IPM labels of instance ``k`` (its points fitted)."""
+        points, classes, instances = ipm_points
+        mask = instances == k
+        return fit_instances(points[mask], instances[mask], classes[mask],
+                             self.pc_range, self.num_points)
+
     def _ipm_better(self, views: InstanceViews, ipm_points: tuple,
                     owners: np.ndarray, moved: np.ndarray,
-                    keep: np.ndarray) -> np.ndarray:
+                    keep: np.ndarray) -> tuple:
         """The moved elements whose instance's IPM labels label it better
         (:meth:`_score`) than they do together.
 
@@ -232,13 +239,10 @@ class MultiViewLabeler(BaseLabelGenerator):
             tuple: ``worse`` (F,) bool, and the IPM labels that replace
             them (MapElements).
         """
-        points, classes, instances = ipm_points
         worse = np.zeros(len(owners), bool)
         better = []
         for k in np.unique(owners[keep]):
-            mask = instances == k
-            ipm = fit_instances(points[mask], instances[mask], classes[mask],
-                                self.pc_range, self.num_points)
+            ipm = self._instance_ipm(ipm_points, k)
             mine = keep & (owners == k)
             if len(ipm) and (self._score(views, k, ipm.points)
                              < self._score(views, k, moved[mine])):
@@ -253,12 +257,9 @@ class MultiViewLabeler(BaseLabelGenerator):
         moved elements (median distance of their points above
         ``fill_gaps`` metres): the parts of an instance (a boundary ring
         seen in pieces) that no kept prediction covers."""
-        points, classes, instances = ipm_points
         pieces = []
         for k in np.unique(owners[keep]):
-            mask = instances == k
-            ipm = fit_instances(points[mask], instances[mask], classes[mask],
-                                self.pc_range, self.num_points)
+            ipm = self._instance_ipm(ipm_points, k)
             if not len(ipm):
                 continue
             mine = resample_polylines(moved[keep & (owners == k)],
