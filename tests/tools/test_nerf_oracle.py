@@ -105,9 +105,12 @@ def test_an_untrained_round_labels_the_elements(repo_root, world,
 
 def test_a_multi_view_round_moves_offset_conditions_nearer(repo_root, world,
                                                              tmp_path):
+    """The moves alone (the compare with the IPM labels off: on this
+    one-scene world it gives boundaries their IPM labels, which are
+    farther off than these conditions)."""
     root, _ = world
     out, conditions = str(tmp_path / 'mv.json'), str(tmp_path / 'cond.json')
-    options = _world_options(root)
+    options = _world_options(root) + ['self_training.labeler.compare_ipm=False']
     proc = subprocess.run(
         [sys.executable, 'tools/nerf_oracle.py', '--config', CONFIG,
          '--out', out, '--quiet', '--offset-xy', '1.0', '--offset-z', '0.5',
