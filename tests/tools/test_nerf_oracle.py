@@ -55,7 +55,8 @@ def test_gt_predictions_offsets_and_drops(world):
     assert all(len(p.elements) == 0 for p in none)
     noisy = gt_predictions(gt, dataset.data_list, 20, noise=0.2)
     shift = noisy[0].elements.points - first.points
-    assert 0.15 < shift.std() < 0.25 and np.ptp(shift[..., 2], axis=1).min() > 0
+    assert 0.15 < shift.std() < 0.25
+    assert np.ptp(shift[..., 2], axis=1).min() > 0
 
 
 def test_gt_predictions_add_false_elements_away_from_the_true(world):
@@ -103,14 +104,15 @@ def test_an_untrained_round_labels_the_elements(repo_root, world,
     assert result.mAP > 0.3, result.class_AP
 
 
-def test_a_multi_view_round_moves_offset_conditions_nearer(repo_root, world,
-                                                             tmp_path):
+def test_a_multi_view_round_moves_offset_conditions_nearer(
+        repo_root, world, tmp_path):
     """The moves alone (the compare with the IPM labels off: on this
     one-scene world it gives boundaries their IPM labels, which are
     farther off than these conditions)."""
     root, _ = world
     out, conditions = str(tmp_path / 'mv.json'), str(tmp_path / 'cond.json')
-    options = _world_options(root) + ['self_training.labeler.compare_ipm=False']
+    options = _world_options(root) + [
+        'self_training.labeler.compare_ipm=False']
     proc = subprocess.run(
         [sys.executable, 'tools/nerf_oracle.py', '--config', CONFIG,
          '--out', out, '--quiet', '--offset-xy', '1.0', '--offset-z', '0.5',

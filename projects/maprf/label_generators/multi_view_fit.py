@@ -96,10 +96,10 @@ class InstanceViews:
             raise ValueError(f'{samples[0]["token"]}: its auxiliary frames '
                              f'have other numbers of cameras {cameras}')
         num_cams = cameras.pop()
-        height = max(l['instance'].shape[0] for s in samples
-                     for l in s['labels2d'])
-        width = max(l['instance'].shape[1] for s in samples
-                    for l in s['labels2d'])
+        shapes = [labels['instance'].shape for s in samples
+                  for labels in s['labels2d']]
+        height = max(h for h, _ in shapes)
+        width = max(w for _, w in shapes)
         world2ref = np.linalg.inv(np.asarray(samples[0]['ego2global'],
                                              np.float64))
         found, maps, votes = [], [], {}
@@ -122,8 +122,9 @@ class InstanceViews:
                     votes[k] = votes.get(k, 0) + np.pad(
                         classes, (0, 256 - len(classes)))
                     far = np.full((height, width), np.inf, np.float32)
-                    far[:mask.shape[0], :mask.shape[1]] = cv2.distanceTransform(
-                        (~mask).astype(np.uint8), cv2.DIST_L2, 3)
+                    far[:mask.shape[0], :mask.shape[1]] = (
+                        cv2.distanceTransform((~mask).astype(np.uint8),
+                                              cv2.DIST_L2, 3))
                     found.append((k, v, c))
                     maps.append(far)
         instances = np.array(sorted(votes), np.int64)
@@ -174,7 +175,7 @@ class InstanceViews:
         """
         shape = points.shape[:-1]
         flat = points.reshape(-1, 3)
-        views, cams = self.slots.shape[1:]
+        views = self.slots.shape[1]
         out = torch.full((views, len(flat)), np.inf)
         for v, c in zip(*np.nonzero(self.slots[row] >= 0)):
             uv, depth = project_points(flat, self.intrinsics[v, c],
@@ -190,7 +191,6 @@ class InstanceViews:
                     self.focal[v, c])
             out[v] = torch.minimum(out[v], value)
         return out.reshape((views, ) + shape)
-
 
     def coverage(self, points: np.ndarray, row: int, view: int = 0,
                  tolerance: float = 0.01, max_range: float = 60.0) -> float:

@@ -180,7 +180,8 @@ class MultiViewLabeler(BaseLabelGenerator):
     def settings(self) -> dict:
         """The labeler's settings and its inputs' provenance."""
         return dict(generator='MultiViewLabeler', ipm=self.ipm.settings(),
-                    aux_offsets=self.aux_offsets, search=dict(self.search), sigma=self.sigma,
+                    aux_offsets=self.aux_offsets, search=dict(self.search),
+                    sigma=self.sigma,
                     min_visible=self.min_visible,
                     anchor_weight=self.anchor_weight,
                     anchor_sigma=self.anchor_sigma, max_cost=self.max_cost,

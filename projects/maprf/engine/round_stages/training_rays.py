@@ -6,7 +6,8 @@ Auxiliary frames are found from the timestamps, at any offsets (default
 -2 s and +2 s): the frame of the same scene whose timestamp is nearest to
 ``t + offset``, if it is within ``tolerance``, or the first beyond it at
 least ``min_baseline`` away where the ego stood still
-(:meth:`SceneFrames.neighbours`, as the IPM labels pick theirs). Background rays are what
+(:meth:`SceneFrames.neighbours`, as the IPM labels pick theirs).
+Background rays are what
 keeps density off places where no element is (notes/method.md, section 8):
 a density the field puts on a background ray of any view renders a class
 there and costs.
@@ -114,8 +115,8 @@ def _scene_pools(scene, offsets, tolerance, min_baseline, labelled,
 def make_ray_pools(dataset, offsets: Sequence[float] = (-2.0, 2.0),
                    labelled: int = 1024, background: int = 1024,
                    tolerance: float = 0.25, seed: int = 0,
-                   progress: bool = True, min_baseline: float = 0.0) -> Iterator[Tuple[str,
-                                                           LabelledRays]]:
+                   progress: bool = True, min_baseline: float = 0.0
+                   ) -> Iterator[Tuple[str, LabelledRays]]:
     """The training rays of every frame of a dataset split, scene by scene
     (see :func:`frame_training_rays`).
 
