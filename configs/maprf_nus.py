@@ -12,7 +12,8 @@ round_epochs = 24
 
 label_set = dict(generator=dict(type='IPMLabeler', mode='elevation'))
 train_dataloader = dict(dataset=dict(
-    label_file='data/nuscenes/labels/ipm_elevation_train.json'))
+    label_file='data/nuscenes/labels/ipm_elevation_train.json',
+    supervised=False))
 self_training = dict(nerf_train=dict(epochs=8.0))
 custom_hooks = [
     dict(type='SelfTrainingHook', rounds=rounds, first_epochs=round_epochs)

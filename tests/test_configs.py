@@ -23,6 +23,23 @@ def test_config_parses_and_names_registered_types(path):
         assert MODELS.get(cfg.model['type']) is not None
 
 
+@pytest.mark.parametrize('path', sorted(
+    glob.glob(osp.join(osp.dirname(__file__), '..', 'configs', '**', '*.py'),
+              recursive=True)))
+def test_only_the_fully_supervised_configs_train_on_the_gt(path):
+    """The firewall in the configs: a training set is ``supervised`` (may
+    be the GT) exactly in the ``*_gt.py`` configs, whatever a config
+    inherits (the weak ones derive from them)."""
+    cfg = Config.fromfile(path)
+    if 'train_dataloader' not in cfg:
+        return
+    dataset = cfg.train_dataloader.dataset
+    supervised = bool(dataset.get('supervised', False))
+    assert supervised == path.endswith('_gt.py'), path
+    if not supervised and dataset.get('label_file'):
+        assert '/gt/' not in dataset.label_file, path
+
+
 def test_synthetic_splits():
     cfg = Config.fromfile(osp.join(osp.dirname(__file__), '..', 'configs',
                                    '_base_', 'datasets', 'synthetic.py'))

@@ -9,6 +9,8 @@
         [--frames 20] [--seed 0]
     python tools/benchmark.py train [--config CFG] [--frames 40]
         [--iters 20] [--warmup 5] [--seed 0]
+    python tools/benchmark.py profile [--config CFG] [--frames 40]
+        [--iters 10] [--warmup 3] [--seed 0]
     python tools/benchmark.py busy [--config CFG] [--competitors 1]
         [--frames 40] [--iters 20] [--warmup 5] [--seed 0]
         [--stage train|nerf] [--no-governor]
@@ -55,6 +57,14 @@ on one generated hilly scene of ``--frames`` frames (its GT as labels),
 iteration, split into data (loading, JPEG decoding, pipeline, collation),
 forward (with the losses and assignment), backward and optimizer, and the
 CPU seconds of all the process's threads per iteration.
+
+profile: the same iterations under torch's profiler: forward seconds per
+iteration of each of the model's parts (its top-level modules, and the
+children of the BEV encoder and of the head's decoder), the backward and
+optimizer seconds, and the operators taking the most self CPU time
+(forward and backward together: seconds and calls per iteration). The
+profiler's bookkeeping makes the iterations slower than ``train``'s; read
+the shares, not the totals.
 
 busy: the same iterations quiet, then beside ``--competitors`` CPU-bound
 processes that it starts (``python -c 'while True: pass'``) and kills,
@@ -399,6 +409,7 @@ class _TrainingLoop:
         train = cfg.train_dataloader
         dataset = BaseMapDataset(
             root, 'infos/train.json', label_file=f'{root}/gt/train.json',
+            supervised=True,
             load_labels2d=train.dataset.get('load_labels2d', True),
             pipeline=train.dataset.pipeline)
         self.loader = Runner.build_dataloader(
@@ -468,6 +479,61 @@ def bench_train(args):
     return figures
 
 
+def _part_timers(model):
+    """Forward-time accumulators on a model's parts: its top-level
+    modules and, summed over the layers of its BEV encoder and of its
+    head's decoder, their attention and feed-forward blocks (name ->
+    seconds, filled by hooks; a block counts in its parent too)."""
+    clock, seconds, handles = time.perf_counter, {}, []
+    parts = [(n, m) for n, m in model.named_children()
+             if n != 'data_preprocessor']
+    for prefix in ('bev_encoder', 'head.decoder'):
+        try:
+            layers = model.get_submodule(f'{prefix}.layers')
+        except AttributeError:
+            continue
+        parts += [(f'{prefix}.{n}', m) for layer in layers
+                  for n, m in layer.named_children()
+                  if n in ('self_attn', 'cross_attn', 'ffn')]
+    for name, module in parts:
+        seconds[name] = 0.0
+
+        def before(_, __, name=name):
+            seconds[name] -= clock()
+
+        def after(_, __, ___, name=name):
+            seconds[name] += clock()
+        handles += [module.register_forward_pre_hook(before),
+                    module.register_forward_hook(after)]
+    return seconds, handles
+
+
+def bench_profile(args):
+    import tempfile
+
+    from torch.profiler import ProfilerActivity, profile
+    figures = dict(benchmark='profile', config=args.config,
+                   frames=args.frames, iters=args.iters,
+                   threads=torch.get_num_threads())
+    with tempfile.TemporaryDirectory() as root:
+        loop = _TrainingLoop(args, root)
+        loop.time(args.warmup)
+        seconds, handles = _part_timers(loop.model)
+        with profile(activities=[ProfilerActivity.CPU]) as prof:
+            figures.update(loop.time(args.iters))
+        for h in handles:
+            h.remove()
+    figures['forward_seconds_by_part'] = {
+        k: round(v / args.iters, 4) for k, v in seconds.items()}
+    ops = sorted(prof.key_averages(), key=lambda e: -e.self_cpu_time_total)
+    figures['top_ops'] = [
+        dict(op=e.key, self_seconds_per_iter=round(
+            e.self_cpu_time_total / 1e6 / args.iters, 4),
+             calls_per_iter=round(e.count / args.iters, 1))
+        for e in ops[:15]]
+    return figures
+
+
 def bench_busy(args):
     import subprocess
     import sys
@@ -503,6 +569,7 @@ def bench_busy(args):
                     phases['quiet']['seconds_per_iter'], 2),
         thread_governor=loop.governor is not None)
     return figures
+
 
 def _bare_stack_seconds(shapes, iters, backward=True):
     """Seconds per pass of plain linear layers of these (rows, in, out)
@@ -672,7 +739,7 @@ DEFAULT_CONFIG = os.path.normpath(os.path.join(
     'mapqr_tiny_synthetic_gt.py'))
 BENCHMARKS = dict(eval=bench_eval, render=bench_render, world=bench_world,
                   ipm=bench_ipm, infer=bench_infer, train=bench_train,
-                  busy=bench_busy, nerf=bench_nerf)
+                  profile=bench_profile, busy=bench_busy, nerf=bench_nerf)
 
 
 def main():
@@ -707,7 +774,7 @@ def main():
     args = parser.parse_args()
     if args.frames is None:
         args.frames = dict(eval=6000, render=100, world=30, ipm=40,
-                           infer=20, train=40,
+                           infer=20, train=40, profile=40,
                            busy=20 if args.stage == 'nerf' else 40,
                            nerf=20)[args.benchmark]
     figures = BENCHMARKS[args.benchmark](args)

@@ -150,6 +150,8 @@ class OracleRound(SelfTrainingRound):
                          governor=governor)
         self.oracle = oracle
         self.gt_file = gt_file
+        # the set records it was made from the GT: training refuses it
+        self.extra_provenance.update(oracle=oracle)
 
     def predict(self) -> dict:
         settings = dict(checkpoint=osp.abspath(self.gt_file),

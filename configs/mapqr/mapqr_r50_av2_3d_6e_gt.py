@@ -12,7 +12,8 @@ warmup_iters = 200
 model = dict(
     backbone=dict(init_cfg=dict(type='Pretrained',
                                 checkpoint='checkpoints/resnet50.pth')))
-train_dataloader = dict(dataset=dict(label_file={{_base_.train_gt_file}}))
+train_dataloader = dict(dataset=dict(label_file={{_base_.train_gt_file}},
+                                     supervised=True))
 param_scheduler = [
     dict(type='LinearLR', start_factor=1.0 / 3, by_epoch=False, begin=0,
          end=warmup_iters),

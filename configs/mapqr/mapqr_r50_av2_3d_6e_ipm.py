@@ -6,4 +6,5 @@
 _base_ = ['./mapqr_r50_av2_3d_6e_gt.py']
 
 label_set = dict(generator=dict(type='IPMLabeler', mode='elevation'))
-train_dataloader = dict(dataset=dict(label_file={{_base_.ipm_label_file}}))
+train_dataloader = dict(dataset=dict(label_file={{_base_.ipm_label_file}},
+                                     supervised=False))

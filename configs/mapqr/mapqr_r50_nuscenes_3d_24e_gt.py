@@ -18,6 +18,7 @@ model = dict(
         heights=[-1.75, -1.25, -0.75, -0.25, 0.25, 0.75, 1.25, 1.75]),
     head=dict(pc_range=pc_range),
     bev_seg_head=dict(pc_range=pc_range))
-train_dataloader = dict(dataset=dict(label_file={{_base_.train_gt_file}}))
+train_dataloader = dict(dataset=dict(label_file={{_base_.train_gt_file}},
+                                     supervised=True))
 train_cfg = dict(max_epochs=max_epochs, val_interval=max_epochs)
 auto_scale_lr = dict(enable=False, base_batch_size=32)

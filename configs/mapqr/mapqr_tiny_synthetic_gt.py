@@ -9,7 +9,7 @@ warmup_iters = 200
 
 model_pipeline = [dict(type='PackMapInputs')]
 train_dataloader = dict(
-    dataset=dict(label_file={{_base_.train_gt_file}},
+    dataset=dict(label_file={{_base_.train_gt_file}}, supervised=True,
                  load_labels2d=False, pipeline=model_pipeline))
 val_dataloader = dict(
     dataset=dict(load_labels2d=False, pipeline=model_pipeline))

@@ -67,7 +67,7 @@ def test_label_set_and_no_gt_needed(data_root, tmp_path):
     dump_map_json(labels, [
         MapJSONSample('syn-train-0000/002', [0],
                       [np.array([[0, 0, 0], [5, 0, 0.]])])
-    ], with_scores=False)
+    ], meta=dict(label_set='hand'), with_scores=False)
     with pytest.raises(ValueError, match=r"labels for 1 of the 20 frames "
                        r"of split 'train'"):
         SyntheticMapDataset(root, 'train', WORLD, SCENES, label_file=labels)
@@ -104,16 +104,35 @@ def test_label_sets_made_otherwise_are_refused(data_root, tmp_path):
         dataset.set_label_file(good, dict(generator=dict(mode='flat')))
     assert good in str(info.value)
     other_split = _label_set(str(tmp_path / 'val.json'), dataset,
-                             split='val')
+                             split='val', label_set='ipm')
     with pytest.raises(ValueError, match="split: recorded 'val', asked "
                        "'train'"):
         dataset.set_label_file(other_split)
     other_root = _label_set(str(tmp_path / 'other.json'), dataset,
+                            label_set='ipm',
                             source=dict(identity, seed=identity['seed'] + 1))
     with pytest.raises(ValueError, match='source.seed'):
         dataset.set_label_file(other_root)
     with pytest.raises(ValueError, match="round: not recorded"):
         dataset.set_label_file(good, dict(round=1))
+
+
+def test_weak_datasets_refuse_the_gt_and_oracle_sets(data_root, tmp_path):
+    gt = os.path.join(data_root, 'gt', 'train.json')
+    with pytest.raises(ValueError, match='records no weak labeller') as info:
+        SyntheticMapDataset(data_root, 'train', WORLD, SCENES, label_file=gt)
+    assert gt in str(info.value) and 'supervised=True' in str(info.value)
+    dataset = SyntheticMapDataset(data_root, 'train', WORLD, SCENES,
+                                  label_file=gt, supervised=True)
+    assert len(dataset[0]['labels3d'])
+    oracle = _label_set(str(tmp_path / 'oracle.json'), dataset,
+                        label_set='nerf', oracle=dict(offset_xy=1.0))
+    conditions = _label_set(str(tmp_path / 'conditions.json'), dataset,
+                            label_set='oracle_conditions')
+    weak = SyntheticMapDataset(data_root, 'train', WORLD, SCENES)
+    for path in (oracle, conditions):
+        with pytest.raises(ValueError, match='made from the 3D GT'):
+            weak.set_label_file(path)
 
 
 def test_missing_and_truncated_files_are_named(data_root, tmp_path):

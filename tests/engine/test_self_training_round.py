@@ -45,3 +45,31 @@ def test_every_long_stage_steps_the_governor(repo_root, round_inputs,
                         / cfg.self_training.predict.batch_size)
     # a step per prediction batch, per training step, per labelled scene
     assert governor.steps == batches + stages['nerf']['steps'] + 1
+
+
+def test_a_matcher_never_matches_against_the_gt(repo_root, round_inputs,
+                                                tmp_path):
+    """A matcher that reads the previous label set refuses one that no
+    weak labeller made (here a copy of the GT, as a *_gt.py config would
+    hand it), naming the file."""
+    import numpy as np
+    import pytest
+
+    from projects.maprf.structures import MapJSONSample, dump_map_json
+    root, checkpoint = round_inputs
+    init_default_scope('maprf')
+    cfg = Config.fromfile(f'{repo_root}/configs/maprf/ablations/'
+                          'maprf_matcher_hierarchical.py')
+    gt_like = str(tmp_path / 'train.json')
+    dump_map_json(gt_like, [MapJSONSample(
+        f'syn-train-0000/{i:03d}', [0], [np.array([[0, 0, 0], [5, 0, 0.]])])
+        for i in range(20)], meta=dict(source='GT'), with_scores=False)
+    cfg.merge_from_dict({
+        'train_dataloader.dataset.data_root': root,
+        'train_dataloader.dataset.world.frames': 20,
+        'train_dataloader.dataset.scenes': dict(train=1, val=1),
+        'train_dataloader.dataset.label_file': gt_like})
+    with pytest.raises(ValueError, match='records no weak labeller') as info:
+        SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
+                          progress=False).run()
+    assert gt_like in str(info.value)

@@ -111,3 +111,10 @@ def test_ranks_share_the_scenes(tmp_path):
     assert list(labels) == [info['token'] for info in frames.data_list]
     assert all(r['frames'] == 28 for r in results)
     assert not osp.exists(out + '.partial')
+
+
+def test_no_label_set_is_written_into_a_gt_folder(tmp_path):
+    out = str(tmp_path / 'gt' / 'train.json')
+    with pytest.raises(ValueError, match='gt/ folder'):
+        LabelSetWriter(out, dict(label_set='x'))
+    assert not (tmp_path / 'gt').exists()

@@ -102,6 +102,11 @@ def test_an_untrained_round_labels_the_elements(repo_root, world,
     assert set(labels.samples) == set(gt.samples)
     result = chamfer_ap(labels.samples, gt.samples, gt.classes, dims=3)
     assert result.mAP > 0.3, result.class_AP
+    # an oracle set says so, and weak training refuses it
+    assert labels.meta['oracle']['offset_xy'] == 0.0
+    with pytest.raises(ValueError, match='made from the 3D GT'):
+        SyntheticMapDataset(root, 'train', dict(frames=20),
+                            dict(train=1, val=1), label_file=out)
 
 
 def test_a_multi_view_round_moves_offset_conditions_nearer(

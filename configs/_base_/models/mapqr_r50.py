@@ -1,7 +1,8 @@
-# MapQR (paper, Sec. IV-A; notes/method.md): ResNet-50 C5 + FPN (one level,
-# 256 channels), a 3-layer BEVFormer encoder with height-kernel attention on
-# a 100 x 200 BEV grid (0.3 m), 100 instance queries of 20 3D points, 6
-# scatter-and-gather decoder layers, BEV and PV segmentation heads.
+# MapQR (paper, Sec. IV-A, "Implementation Details"; docs/architecture.md,
+# "Paper to code"): ResNet-50 C5 + FPN (one level, 256 channels), a 3-layer
+# BEVFormer encoder with height-kernel attention on a 100 x 200 BEV grid
+# (0.3 m), 100 instance queries of 20 3D points, 6 scatter-and-gather
+# decoder layers, BEV and PV segmentation heads.
 # Not here (yet): MapTRv2's one-to-many query group (MapQR: 100 + 600
 # queries, GT repeated 6 times) and GridMask augmentation.
 pc_range = [-30.0, -15.0, -5.0, 30.0, 15.0, 3.0]

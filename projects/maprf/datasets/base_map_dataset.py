@@ -25,7 +25,7 @@ from mmengine.dataset import BaseDataset
 
 from ..structures import (MAP_CLASSES, MapElements, data_identity,
                           labels2d_file_names, load_map_json,
-                          provenance_mismatches)
+                          provenance_mismatches, weak_label_problem)
 from ..utils import read_image, read_json
 from .info_schema import check_frame, label_geometry
 from .label_checks import check_labels2d
@@ -61,6 +61,11 @@ class BaseMapDataset(BaseDataset):
             mode='elevation'))``; see :meth:`set_label_file`).
         min_label_coverage (float): the least share of the split's frames
             the label set must have an entry for.
+        supervised (bool): the label set may be one a weak labeller did
+            not make: the 3D GT (the fully supervised upper bound) or a
+            hand-made set. False (default, weak supervision): such a set,
+            or one made from the GT (an oracle set), is refused
+            (:func:`weak_label_problem`).
         num_points (int): points per element of ``labels3d``.
         load_images (bool): load the images (False: their paths).
         load_labels2d (bool): load the 2D labels (False: their paths).
@@ -84,6 +89,7 @@ class BaseMapDataset(BaseDataset):
                  label_file: Optional[str] = None,
                  label_expect: Optional[dict] = None,
                  min_label_coverage: float = 0.9,
+                 supervised: bool = False,
                  num_points: int = 20,
                  load_images: bool = True,
                  load_labels2d: bool = True,
@@ -98,6 +104,7 @@ class BaseMapDataset(BaseDataset):
         self.load_images = load_images
         self.load_labels2d = load_labels2d
         self.min_label_coverage = min_label_coverage
+        self.supervised = supervised
         self.label_file = None
         self._labels = {}
         #: the split's name (the info file's stem, e.g. 'train')
@@ -144,7 +151,8 @@ class BaseMapDataset(BaseDataset):
         root keeps its identity; without one, the recorded ``data_root``
         path must be this one), every entry of ``expect`` must be recorded
         alike, and it must have entries for at least
-        ``min_label_coverage`` of the split's frames.
+        ``min_label_coverage`` of the split's frames; unless the dataset is
+        ``supervised``, a weak labeller must have made it.
 
         Args:
             label_file (str, optional): a map JSON label set.
@@ -167,6 +175,13 @@ class BaseMapDataset(BaseDataset):
                 f'dataset ({self.data_root}, split {self.split}): '
                 + '; '.join(problems) + '. Make it again (e.g. delete it '
                 'and rerun) or point label_file elsewhere')
+        weak = weak_label_problem(labels.meta)
+        if weak and not self.supervised:
+            raise ValueError(
+                f'{label_file}: a weakly supervised dataset ({self.data_root}'
+                f', split {self.split}) does not train on this label set: '
+                f'{weak}. The fully supervised upper bound sets '
+                'supervised=True (configs/mapqr/*_gt.py)')
         covered = sum(info['token'] in labels.samples
                       for info in self.data_list)
         if covered < self.min_label_coverage * len(self.data_list):

@@ -34,6 +34,8 @@ class SyntheticMapDataset(BaseMapDataset):
         label_expect (dict, optional): provenance it must record (see
             :meth:`BaseMapDataset.set_label_file`).
         min_label_coverage (float): least share of frames it must cover.
+        supervised (bool): may train on the GT (see
+            :class:`BaseMapDataset`).
         num_points (int): points per element of ``labels3d``.
         load_images (bool): load the images.
         load_labels2d (bool): load the 2D labels.
@@ -54,6 +56,7 @@ class SyntheticMapDataset(BaseMapDataset):
                  label_file: Optional[str] = None,
                  label_expect: Optional[dict] = None,
                  min_label_coverage: float = 0.9,
+                 supervised: bool = False,
                  num_points: int = 20,
                  load_images: bool = True,
                  load_labels2d: bool = True,
@@ -79,6 +82,6 @@ class SyntheticMapDataset(BaseMapDataset):
                              progress=rank == 0, rank=rank,
                              world_size=world_size)
         super().__init__(data_root, info_file, label_file, label_expect,
-                         min_label_coverage, num_points, load_images,
+                         min_label_coverage, supervised, num_points, load_images,
                          load_labels2d, labels2d_dir, labels2d_noise,
                          pipeline, test_mode)

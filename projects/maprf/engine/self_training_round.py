@@ -40,7 +40,8 @@ from torch.utils.data import Subset
 from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS, MATCHERS, MODELS
 from ..structures import (data_identity, dump_predictions, features_file,
-                          load_map_json, load_predictions)
+                          load_map_json, load_predictions,
+                          weak_label_problem)
 from ..utils import ThreadGovernor, dump_json_atomic, wait_until
 from .round_stages import (StageFolder, dump_matches, dump_ray_pools,
                            load_matches, load_nerf, load_ray_pools,
@@ -145,6 +146,9 @@ class SelfTrainingRound:
         self.checkpoint = checkpoint
         self.out = out
         self.round_index = round_index
+        #: further provenance of the label set (an analysis round records
+        #: here what it read, e.g. ``oracle``, so training refuses it)
+        self.extra_provenance = dict(round=round_index)
         self.device = device
         self.progress = progress and rank == 0
         self.rank, self.world_size = rank, world_size
@@ -265,9 +269,16 @@ class SelfTrainingRound:
             start = time.perf_counter()
             labels = None
             if matcher.needs_labels and label_file:
+                previous = load_map_json(label_file)
+                problem = weak_label_problem(previous.meta)
+                if problem:
+                    raise ValueError(
+                        f'{label_file}: {type(matcher).__name__} matches '
+                        'against the previous round\'s label set, and this '
+                        f'one may not feed a round: {problem}')
                 num_points = self.frames.num_points
-                labels = {t: s.to_elements(num_points) for t, s in
-                          load_map_json(label_file).samples.items()}
+                labels = {t: s.to_elements(num_points)
+                          for t, s in previous.samples.items()}
             matches = match_split(
                 matcher, self.frames,
                 load_predictions(self.stages.path('predictions.json')),
@@ -383,7 +394,7 @@ class SelfTrainingRound:
                                     self.frames.split,
                                     progress=self.progress, rank=self.rank,
                                     world_size=self.world_size,
-                                    extra=dict(round=self.round_index),
+                                    extra=self.extra_provenance,
                                     governor=self.governor)
             if self.rank != 0:
                 return settings

@@ -73,11 +73,16 @@ class LabelSetWriter:
             :func:`label_set_provenance`).
 
     Raises:
-        ValueError: the folder holds an unfinished run with other
-            provenance.
+        ValueError: ``out`` lies in a data root's ``gt/`` folder (a label
+            set never replaces the GT), or the folder holds an unfinished
+            run with other provenance.
     """
 
     def __init__(self, out: str, provenance: dict):
+        if osp.basename(osp.dirname(osp.abspath(out))) == 'gt':
+            raise ValueError(f'{out}: a label set is not written into a '
+                             "gt/ folder (the evaluators' GT); choose "
+                             'another path, e.g. <data root>/labels/')
         self.out = out
         self.partial = out + '.partial'
         self.provenance = json.loads(json.dumps(provenance))  # as stored

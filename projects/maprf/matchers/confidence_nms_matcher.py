@@ -1,5 +1,5 @@
 """ConfidenceNMSMatcher: confidence threshold and non-maximum suppression
-(the paper's first alternative to Map-to-Ray Matching, Table IV)."""
+(the paper's first alternative to Map-to-Ray Matching, Table V)."""
 from typing import Optional
 
 import numpy as np

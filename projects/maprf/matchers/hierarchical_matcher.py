@@ -1,6 +1,6 @@
 """HierarchicalMatcher: MapTR's hierarchical matching of predictions to
 the previous round's label set (the paper's second alternative to
-Map-to-Ray Matching, Table IV)."""
+Map-to-Ray Matching, Table V)."""
 from typing import Optional, Sequence
 
 import numpy as np

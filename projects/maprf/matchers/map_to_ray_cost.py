@@ -1,4 +1,4 @@
-"""The geometric cost of Map-to-Ray Matching (paper, Eq. 10): predicted
+"""The geometric cost of Map-to-Ray Matching (paper, Eq. 12): predicted
 points against a ray group resampled into P ordered rays, in the group's
 best permutation-equivalent order.
 

@@ -1,4 +1,4 @@
-"""MapToRayMatcher: Map-to-Ray Matching (paper, Sec. III-C, Eq. 9-10)."""
+"""MapToRayMatcher: Map-to-Ray Matching (paper, Sec. III-C, Eq. 11-12)."""
 from typing import Optional, Sequence
 
 import numpy as np

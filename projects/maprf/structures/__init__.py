@@ -4,7 +4,7 @@ from .clip import clip_polyline
 from .instance_matches import InstanceMatches
 from .labelled_rays import LabelledRays
 from .label_provenance import (IDENTITY_KEYS, data_identity,
-                               provenance_mismatches)
+                               provenance_mismatches, weak_label_problem)
 from .labels2d import (MAX_INSTANCE, NO_CLASS, NO_INSTANCE,
                        labels2d_file_names)
 from .map_elements import MAP_CLASSES, MapElements
@@ -32,5 +32,5 @@ __all__ = [
     'pad_polylines', 'permutation_indices', 'permute_points',
     'polygon_parts', 'polyline_coordinates', 'polyline_lengths',
     'provenance_mismatches', 'rasterize_bev', 'RayRenderings',
-    'resample_polylines', 'union_rings'
+    'resample_polylines', 'union_rings', 'weak_label_problem'
 ]

@@ -1,10 +1,11 @@
 """The provenance of a label set (its map JSON ``meta``): what identifies
 the data root it was made from, and how a recorded provenance is compared
-with what a config asks for."""
+with what a config asks for; which sets a weakly supervised run may read."""
 import json
 from typing import List, Optional
 
-__all__ = ['IDENTITY_KEYS', 'data_identity', 'provenance_mismatches']
+__all__ = ['IDENTITY_KEYS', 'data_identity', 'provenance_mismatches',
+           'weak_label_problem']
 
 #: The data root's ``meta.json`` keys that identify how it was made.
 IDENTITY_KEYS = ('generator', 'source', 'seed', 'scenes', 'logs',
@@ -17,6 +18,28 @@ def data_identity(data_meta: dict) -> Optional[dict]:
     none. A moved data root keeps its identity."""
     identity = {k: data_meta[k] for k in IDENTITY_KEYS if k in data_meta}
     return json.loads(json.dumps(identity)) if identity else None
+
+
+def weak_label_problem(meta: dict) -> Optional[str]:
+    """Why a label set may not train or feed a weakly supervised run, or
+    None if it may: it must record the weak labeller that made it
+    (``label_set``, as :class:`LabelSetWriter` writes), and not that it was
+    made from the 3D GT (an ``oracle`` entry, as ``tools/nerf_oracle.py``
+    writes). The GT files and hand-made sets record neither.
+
+    Args:
+        meta (dict): the label set's ``meta``.
+
+    Returns:
+        str or None: the reason, in a phrase.
+    """
+    if 'oracle' in meta or str(meta.get('label_set', '')).startswith(
+            'oracle'):
+        return 'it was made from the 3D GT (an oracle set, for analysis)'
+    if 'label_set' not in meta:
+        return ('it records no weak labeller (label_set): the 3D GT or a '
+                'hand-made set')
+    return None
 
 
 def provenance_mismatches(recorded: dict, expected: dict,

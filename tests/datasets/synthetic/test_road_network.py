@@ -1,8 +1,11 @@
 import numpy as np
+import pytest
 import shapely
 
+from projects.maprf.datasets.synthetic.road_features import RoadFeatures
 from projects.maprf.datasets.synthetic.road_network import (EXTENT,
                                                             random_layout)
+from projects.maprf.datasets.synthetic.scene import WorldSettings
 
 LAYOUTS = [random_layout(np.random.default_rng(seed)) for seed in range(30)]
 
@@ -93,3 +96,54 @@ def test_a_median_gives_two_dividers_and_a_boundary_within_a_metre():
                 # one on each side: the island lies between them
                 assert near[0].distance(near[1]) > ring.distance(near[0])
     assert islands >= 5
+
+
+def _off(**off):
+    return [random_layout(np.random.default_rng(seed), RoadFeatures(**off))
+            for seed in range(30)]
+
+
+def test_switched_off_features_leave_the_rest_of_the_layout():
+    def islands(layout):
+        return sum(len(p.interiors) for p in
+                   shapely.get_parts(layout.description.road))
+
+    def yellow(layout):
+        return sum(m.colour == 'yellow' and m.pattern == 'solid'
+                   for m in layout.description.markings)
+
+    no_medians = _off(medians=False)
+    assert sum(map(islands, LAYOUTS)) >= 5
+    assert sum(map(islands, no_medians)) == 0
+    # the same scenes: roads, junctions and crossings drawn alike
+    for a, b in zip(LAYOUTS, no_medians):
+        assert (a.junction is None) == (b.junction is None)
+        assert len(a.description.crossings) == len(b.description.crossings)
+    assert sum(map(yellow, no_medians)) < sum(map(yellow, LAYOUTS))
+
+    square = _off(skewed_crossings=False)
+    for layout in square:
+        for corners, along in layout.description.crossings:
+            across = corners[3] - corners[0]
+            assert abs(across @ along) < 1e-6 * np.linalg.norm(across)
+    # the same roads and lanes (driveways and islands keep off the
+    # crossings, so they may differ)
+    for a, b in zip(LAYOUTS, square):
+        for p, q in zip(a.lanes + a.side_lanes, b.lanes + b.side_lanes):
+            np.testing.assert_array_equal(p.points, q.points)
+
+    flat = _off(cross_profiles=False)
+    assert all(p.crown == 0 and p.cross_slope == 0
+               for layout in flat for p in layout.profiles)
+    assert any(p.crown > 0 for layout in LAYOUTS for p in layout.profiles)
+
+    def area(layouts):
+        return sum(layout.description.road.area for layout in layouts)
+
+    assert area(_off(driveways=False)) < area(LAYOUTS)
+
+
+def test_world_settings_name_an_unknown_feature():
+    with pytest.raises(ValueError, match='kerbs'):
+        WorldSettings(features=dict(kerbs=False))
+    assert WorldSettings(features=dict(medians=True)).features == {}

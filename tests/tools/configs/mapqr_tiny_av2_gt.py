@@ -12,7 +12,8 @@ _base_ = [
 pipeline = [dict(type='PackMapInputs', image_size=(48, 64))]
 loader = dict(batch_size=2, num_workers=0, persistent_workers=False)
 train_dataloader = dict(
-    loader, dataset=dict(load_labels2d=False, pipeline=pipeline))
+    loader, dataset=dict(load_labels2d=False, supervised=True,
+                         pipeline=pipeline))
 val_dataloader = dict(loader, dataset=dict(pipeline=pipeline))
 test_dataloader = val_dataloader
 train_cfg = dict(max_epochs=1, val_interval=1)

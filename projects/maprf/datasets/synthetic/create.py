@@ -18,9 +18,14 @@ GENERATOR = 'maprf-synthetic-2'
 def synthetic_meta(settings: WorldSettings, scenes: Dict[str, int],
                    seed: int) -> dict:
     """What a synthetic data root records about how it was made (and
-    ``ego_height``: the ego origin is on the ground, 0 m above it)."""
+    ``ego_height``: the ego origin is on the ground, 0 m above it). The
+    road features switched off are recorded only when there are some, so
+    roots made before the switches existed stay valid."""
+    recorded = asdict(settings)
+    if not recorded['features']:
+        del recorded['features']
     return dict(generator=GENERATOR, source='MapRF synthetic world',
-                settings=asdict(settings), seed=seed, scenes=dict(scenes),
+                settings=recorded, seed=seed, scenes=dict(scenes),
                 ego_height=0.0)
 
 

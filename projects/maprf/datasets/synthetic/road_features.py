@@ -1,13 +1,40 @@
 """What the synthetic world's roads carry besides lanes: pedestrian
 crossings (quadrilaterals spanning a road), the raised islands of a median
 and driveways. Shapely geometry in the world frame's XY plane, metres; the
-layout (:mod:`.road_network`) places them."""
+layout (:mod:`.road_network`) places them. :class:`RoadFeatures` switches
+the harder ones off, for measuring what each costs a map model."""
+from dataclasses import dataclass
+
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
-__all__ = ['frame_at', 'crossing_corners', 'median_islands', 'driveways']
+__all__ = ['RoadFeatures', 'frame_at', 'crossing_corners', 'median_islands',
+           'driveways']
+
+
+@dataclass(frozen=True)
+class RoadFeatures:
+    """Which of the world's harder road features a layout has (all by
+    default). Switching one off draws the same random numbers, so the
+    scenes stay the same but for that feature.
+
+    Attributes:
+        cross_profiles (bool): crowns and cross slopes (off: roads flat
+            across).
+        skewed_crossings (bool): crossings as quadrilaterals along the other
+            road at a junction, corners jittered (off: rectangles square to
+            their road).
+        medians (bool): raised median and splitter islands, with a yellow
+            line on each side (off: none).
+        driveways (bool): driveways off the main road (off: none).
+    """
+
+    cross_profiles: bool = True
+    skewed_crossings: bool = True
+    medians: bool = True
+    driveways: bool = True
 
 
 def frame_at(line: LineString, s: float) -> tuple:
@@ -27,7 +54,8 @@ def frame_at(line: LineString, s: float) -> tuple:
 
 
 def crossing_corners(rng: np.random.Generator, line: LineString, s: float,
-                     half_width: float, depth: float, edge=None) -> tuple:
+                     half_width: float, depth: float, edge=None,
+                     skewed: bool = True) -> tuple:
     """A pedestrian crossing spanning a road: its two across edges run
     along ``edge``, ``depth`` metres apart, and end 0 to 0.4 m beyond the
     road's edges; each corner is then moved by up to 0.2 m along the road
@@ -42,20 +70,23 @@ def crossing_corners(rng: np.random.Generator, line: LineString, s: float,
         edge (ndarray, optional): (2,) direction of the across edges (the
             other road's direction at a junction); default the road's
             normal.
+        skewed (bool): False: a rectangle square to the road (``edge``
+            and the corner moves ignored; the same random numbers drawn).
 
     Returns:
         tuple: corners (4, 2), counter-clockwise, and the stripe direction
         (2,), the road's tangent (the zebra's bars run along it).
     """
     p, t, n = frame_at(line, s)
-    e = n if edge is None else np.asarray(edge, np.float64)
+    e = n if edge is None or not skewed else np.asarray(edge, np.float64)
     e = e / np.linalg.norm(e) * np.sign(e @ n)
     sin = e @ n
     back, front = p - t * depth / (2 * sin), p + t * depth / (2 * sin)
     right, left = (half_width + rng.uniform(0, 0.4, 2)) / sin
     corners = np.array([back - e * right, front - e * right,
                         front + e * left, back + e * left])
-    return corners + rng.uniform(-0.2, 0.2, (4, 1)) * t, t
+    moves = rng.uniform(-0.2, 0.2, (4, 1)) * skewed
+    return corners + moves * t, t
 
 
 def median_islands(rng: np.random.Generator, middle: LineString,

@@ -26,8 +26,8 @@ from shapely.geometry import LineString, Polygon, box
 
 from ...structures import (densify_polyline, line_parts, offset_polyline,
                            union_rings)
-from .road_features import (crossing_corners, driveways, frame_at,
-                            median_islands)
+from .road_features import (RoadFeatures, crossing_corners, driveways,
+                            frame_at, median_islands)
 from .road_surface import RoadProfile
 from .world import MapDescription, Marking
 
@@ -124,6 +124,9 @@ class _Road:
     two_way: bool
     median: float = 0.0  # between the two yellow lines
     island: float = 0.0  # raised island centred in the median
+    # False: the median switched off (RoadFeatures), its island still
+    # drawn, then dropped, so that the random numbers stay in step
+    has_median: bool = True
 
     @property
     def width(self):
@@ -186,14 +189,16 @@ def _lanes(road, road_index):
     return lanes
 
 
-def _median(rng, two_way, chance):
-    """(median, island) widths of a new road, metres: with ``chance`` (two-
-    way roads only) a raised island of 0.5 to 2 m with 0.15 to 0.4 m to the
-    yellow line on each side, else none."""
+def _median(rng, two_way, chance, on=True):
+    """(median, island, on) of a new road, widths in metres: with
+    ``chance`` (two-way roads only) a raised island of 0.5 to 2 m with 0.15
+    to 0.4 m to the yellow line on each side, else none; not ``on``: no
+    median, the island's width kept for :func:`_islands` to drop."""
     if not two_way or rng.random() >= chance:
-        return 0.0, 0.0
+        return 0.0, 0.0, on
     island = rng.uniform(0.5, 2.0)
-    return island + 2 * rng.uniform(0.15, 0.4), island
+    median = island + 2 * rng.uniform(0.15, 0.4)
+    return (median if on else 0.0), island, on
 
 
 def _islands(rng, road, keep, cut):
@@ -202,22 +207,23 @@ def _islands(rng, road, keep, cut):
         return []
     middle = LineString(
         offset_polyline(np.asarray(road.line.coords), road.median_offset))
-    return median_islands(rng, middle, road.island, keep, cut)
+    islands = median_islands(rng, middle, road.island, keep, cut)
+    return islands if road.has_median else []
 
 
-def _cross_profile(rng, half_width):
+def _cross_profile(rng, half_width, on=True):
     """A random cross profile: (crown, cross slope). A crown of 0.5 to 2.5 %
     of the half width (3 roads in 4), a cross slope of 1 to 3 % either way
-    (the other roads, and 2 in 5 of the crowned)."""
+    (the other roads, and 2 in 5 of the crowned); (0, 0) if not ``on``."""
     crown = (rng.uniform(0.005, 0.025) * half_width
              if rng.random() < 0.75 else 0.0)
     slope = 0.0
     if crown == 0 or rng.random() < 0.4:
         slope = rng.uniform(0.01, 0.03) * rng.choice([-1, 1])
-    return crown, slope
+    return (crown, slope) if on else (0.0, 0.0)
 
 
-def _side_profiles(rng, side, at, clear):
+def _side_profiles(rng, side, at, clear, on):
     """The profile of a side road, as an arm on each side of its junction
     station ``at`` (one arm for a T), each fading in ``clear`` metres from
     the junction (the main road's profile runs through the junction)."""
@@ -225,7 +231,7 @@ def _side_profiles(rng, side, at, clear):
     station = np.concatenate([[0], np.cumsum(np.linalg.norm(
         np.diff(coords, axis=0), axis=1))])
     junction = np.asarray(side.line.interpolate(at).coords[0])
-    crown, slope = _cross_profile(rng, side.width / 2)
+    crown, slope = _cross_profile(rng, side.width / 2, on)
     profiles = []
     for arm, sign in ((coords[station > at + 0.1], 1),
                       (coords[station < at - 0.1][::-1], -1)):
@@ -256,9 +262,10 @@ class _Junction:
         return main.width / (2 * abs(np.sin(self.angle))) + self.radius
 
 
-def _roads(rng):
+def _roads(rng, medians):
     """The main road and, in about 2 scenes of 3, a side road (T or cross)
-    meeting it at 65 to 115 degrees; (main, junction or None)."""
+    meeting it at 65 to 115 degrees; (main, junction or None). Medians
+    only if ``medians``."""
     heading = rng.uniform(-np.pi, np.pi)
     length = 3 * EXTENT  # leaves the scene box at any heading
     line = LineString(
@@ -267,7 +274,7 @@ def _roads(rng):
     lanes, lane_width = int(rng.integers(2, 5)), rng.uniform(3.3, 3.7)
     two_way = rng.random() < 0.75
     main = _Road(line, lanes, lane_width, two_way,
-                 *_median(rng, two_way, 0.4))
+                 *_median(rng, two_way, 0.4, medians))
     if rng.random() >= 0.65:
         return main, None
     main_at = main.line.length / 2 + rng.uniform(-15, 45)
@@ -280,16 +287,16 @@ def _roads(rng):
                     EXTENT * 1.5 + np.linalg.norm(start - p),
                     straight=True))
     side = _Road(side_line, 2, rng.uniform(3.2, 3.6), True,
-                 *_median(rng, True, 0.4))
+                 *_median(rng, True, 0.4, medians))
     return main, _Junction(side, p, main_at,
                            side_line.project(shapely.Point(p)), angle,
                            rng.uniform(5, 9))
 
 
-def _crossings(rng, main, junction):
+def _crossings(rng, main, junction, skewed):
     """Crossings at every arm of the junction, across edges along the
     other road, and, in about 1 scene of 3, one mid-block within 10
-    degrees of square."""
+    degrees of square (all square if not ``skewed``)."""
     crossings = []
     if junction is not None:
         side = junction.road
@@ -301,32 +308,37 @@ def _crossings(rng, main, junction):
         for s in (junction.main_at - gap, junction.main_at + gap):
             crossings.append(crossing_corners(
                 rng, main.line, s, main.width / 2, depth,
-                edge=_rotate(t, junction.angle)))
+                edge=_rotate(t, junction.angle), skewed=skewed))
         gap = junction.clear(main) + depth / (2 * sin) + 1.0
         for s in (junction.side_at + gap, junction.side_at - gap):
             if 0 < s < side.line.length:
                 crossings.append(crossing_corners(
-                    rng, side.line, s, side.width / 2, depth, edge=t))
+                    rng, side.line, s, side.width / 2, depth, edge=t,
+                    skewed=skewed))
     if rng.random() < 0.35:
         s = main.line.length / 2 + rng.choice([-1, 1]) * rng.uniform(20, 60)
         if junction is None or abs(s - junction.main_at) > 30:
             _, _, n = frame_at(main.line, s)
             crossings.append(crossing_corners(
                 rng, main.line, s, main.width / 2, rng.uniform(3.0, 6.0),
-                edge=_rotate(n, np.deg2rad(rng.uniform(-10, 10)))))
+                edge=_rotate(n, np.deg2rad(rng.uniform(-10, 10))),
+                skewed=skewed))
     return crossings
 
 
-def random_layout(rng: np.random.Generator) -> RoadLayout:
+def random_layout(rng: np.random.Generator,
+                  features: RoadFeatures = RoadFeatures()) -> RoadLayout:
     """A random road layout around the origin.
 
     Args:
         rng (Generator): the scene's random generator.
+        features (RoadFeatures): which harder features it has (the same
+            random numbers are drawn whichever are off).
 
     Returns:
         RoadLayout
     """
-    main, junction = _roads(rng)
+    main, junction = _roads(rng, features.medians)
     roads = [main] + ([junction.road] if junction else [])
     polygons = [r.line.buffer(r.width / 2, cap_style='flat') for r in roads]
     road_area = shapely.union_all(polygons)
@@ -340,15 +352,17 @@ def random_layout(rng: np.random.Generator) -> RoadLayout:
         cuts[0].append(polygons[1].buffer(radius + 2.0))
         cuts[1].append(polygons[0].buffer(radius + 2.0))
         junction_zone = polygons[1].buffer(radius + 3.0)
-    crossings = _crossings(rng, main, junction)
+    crossings = _crossings(rng, main, junction, features.skewed_crossings)
     zebras = [Polygon(corners).buffer(1.5) for corners, _ in crossings]
     walks = shapely.union_all(
         [Polygon(corners).buffer(0.3) for corners, _ in crossings])
 
     entrances = driveways(rng, main.line, main.width / 2, shapely.union_all(
         zebras + [junction_zone.buffer(6.0)]))
+    mouth = rng.uniform(1.5, 3.0) if entrances else 0.0
+    if not features.driveways:
+        entrances = []
     if entrances:  # rounded mouths
-        mouth = rng.uniform(1.5, 3.0)
         road_area = shapely.union_all([road_area] + entrances).buffer(
             mouth).buffer(-mouth)
     islands = _islands(rng, main, scene.buffer(-3.0),
@@ -381,10 +395,12 @@ def random_layout(rng: np.random.Generator) -> RoadLayout:
         sidewalk = road_area.buffer(rng.uniform(2.0, 4.0)).difference(
             road_area).intersection(scene)
     profiles = [RoadProfile(np.asarray(main.line.coords), main.width / 2,
-                            *_cross_profile(rng, main.width / 2))]
+                            *_cross_profile(rng, main.width / 2,
+                                            features.cross_profiles))]
     if junction is not None:
         profiles += _side_profiles(rng, junction.road, junction.side_at,
-                                   junction.clear(main))
+                                   junction.clear(main),
+                                   features.cross_profiles)
     description = MapDescription(road_area, sidewalk, markings, crossings,
                                  curb_height=0.15 if curbs else 0.0)
     return RoadLayout(description, elements, _lanes(main, 0),

@@ -1,12 +1,13 @@
 """One synthetic scene: roads, terrain and the road surface on it, the
 ego's drive, parked and stopped vehicles, and the scene's look (exposure,
 white balance, sky, sun)."""
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 from ..converters import WorldElement
 from .raster import paint_world
+from .road_features import RoadFeatures
 from .road_network import EXTENT, random_layout
 from .road_surface import RoadSurface
 from .terrain import random_terrain
@@ -41,6 +42,9 @@ class WorldSettings:
             x 189 labels of 112 x 63 images), > 0.
         annotator_distance (float): the 2D labels show every visible map
             element within this distance of the camera, metres.
+        features (dict): :class:`RoadFeatures` switched off, e.g.
+            ``dict(medians=False)`` (default: the world has them all);
+            kept as the off ones only.
     """
 
     terrain: str = 'hilly'
@@ -55,6 +59,7 @@ class WorldSettings:
     neighbour_offsets: tuple = (-2.0, 2.0)
     label_scale: float = 3.0
     annotator_distance: float = 60.0
+    features: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if not 20 <= self.frames <= 100:
@@ -64,6 +69,13 @@ class WorldSettings:
             raise ValueError(f'label_scale and annotator_distance must be '
                              f'> 0, got {self.label_scale} and '
                              f'{self.annotator_distance}')
+        known = [f.name for f in fields(RoadFeatures)]
+        for name, on in self.features.items():
+            if name not in known or not isinstance(on, bool):
+                raise ValueError(f'world features: {name!r}={on!r} is not '
+                                 f'one of {known} with a True/False value')
+        self.features = {k: False for k, on in self.features.items()
+                         if not on}
         self.pc_range = tuple(float(v) for v in self.pc_range)
         self.neighbour_offsets = tuple(
             float(v) for v in self.neighbour_offsets)
@@ -115,7 +127,7 @@ def build_scene(rng: np.random.Generator, settings: WorldSettings):
         tuple: ``world`` (SceneWorld), ``ego2global`` (T, 4, 4) poses and
         ``timestamps`` (T,) seconds.
     """
-    layout = random_layout(rng)
+    layout = random_layout(rng, RoadFeatures(**settings.features))
     surface = RoadSurface(random_terrain(rng, settings.terrain),
                           layout.profiles)
     path, used = random_path(rng, layout)

@@ -7,10 +7,9 @@ Auxiliary frames are found from the timestamps, at any offsets (default
 ``t + offset``, if it is within ``tolerance``, or the first beyond it at
 least ``min_baseline`` away where the ego stood still
 (:meth:`SceneFrames.neighbours`, as the IPM labels pick theirs).
-Background rays are what
-keeps density off places where no element is (notes/method.md, section 8):
-a density the field puts on a background ray of any view renders a class
-there and costs.
+Background rays are what keeps density off places where no element is (not
+in the paper; docs/architecture.md, "Paper to code", Eq. 10): a density the
+field puts on a background ray of any view renders a class there and costs.
 """
 from typing import Dict, Iterator, Sequence, Tuple
 
