@@ -12,9 +12,9 @@ The model's own sizes are measured the same way, on one world variant
 with ``--cfg-options`` and a ``--tag`` naming the run (``--world`` changes
 the world too, in a data root of that tag):
 
-    python tools/world_ablation.py configs/mapqr/mapqr_tiny_synthetic_gt.py \
-        --root data/world_ablation --work-dir work_dirs/world_ablation \
-        --variants all_on --tag bev50x100 \
+    python tools/world_ablation.py configs/mapqr/mapqr_tiny_synthetic_gt.py \\
+        --root data/world_ablation --work-dir work_dirs/world_ablation \\
+        --variants all_on --tag bev50x100 \\
         --cfg-options "model.bev_encoder.bev_size=(50,100)"
 
 A variant already trained (its work dir holds ``final.json``) is not
