@@ -1,8 +1,10 @@
 """NeRFLabeler on a constructed frame: the max-density points of each
 instance's rays become its label (grouped, fitted, clipped); instances
 without density go to the fallback. The field is an oracle standing in
-for a trained MC-NeRF: its density sits on the true elements (minus the
-ones it is told to miss), so the test checks the labeler, not a field."""
+for a trained MC-NeRF: its density lies on the conditions it is given (the
+labeler's kept predictions of the frame), raised by the 0.3 m they are too
+low, so the labels follow the conditions the labeler passes: the test
+checks the labeler, not a field."""
 import numpy as np
 import pytest
 import torch
@@ -59,42 +61,56 @@ class OneFrame:
         return 0
 
 
-class NeuralPointsStub:
-    """One neural point per condition (what the labeler reads of them)."""
+LIFT = 0.3  # the predictions below are this much too low
 
-    def __init__(self, elements):
+
+class NeuralPointsStub:
+    """The neural points of a frame's conditions: dense points along each
+    condition and, per point, the condition it comes from (``elements``,
+    what the labeler reads of them)."""
+
+    def __init__(self, positions, elements):
+        self.positions = positions
         self.elements = elements
 
 
 class OracleField:
-    """Density 10 /m at the nearest approach of each ray to the true
-    elements (except ``missing`` instances), none elsewhere."""
+    """Density 10 /m at each ray's nearest approach to the conditions it
+    is given, each raised by ``LIFT`` (conditions of the ``missing``
+    classes get none: a field that learned nothing there), none
+    elsewhere."""
 
     device = torch.device('cpu')
 
     def __init__(self, missing=()):
-        lines = [(inst, resample_polylines([line], 2000)[0])
-                 for inst, (_, line) in ELEMENTS.items()
-                 if inst not in missing]
-        self.points = np.concatenate([line for _, line in lines])
-        self.owners = np.concatenate([np.full(len(line), inst)
-                                      for inst, line in lines])
+        self.missing = missing
 
     def neural_points(self, predictions):
+        assert len(predictions) == 1  # one frame at a time
         assert all(p.instance_features is not None for p in predictions)
-        return NeuralPointsStub(torch.arange(len(predictions[0].elements)))
+        elements = predictions[0].elements
+        rows = [i for i, label in enumerate(elements.labels)
+                if label not in self.missing]
+        lines = [resample_polylines([elements.points[i] + [0, 0, LIFT]],
+                                    2000)[0] for i in rows]
+        return NeuralPointsStub(
+            np.concatenate(lines) if lines else np.zeros((0, 3)),
+            torch.as_tensor(np.repeat(rows, 2000), dtype=torch.long))
 
-    def densest(self, origins, directions, groups=None):
-        """Density and depth at each ray's nearest approach to the
-        elements (to those of its group, where it has one)."""
+    def densest(self, origins, directions, points, groups=None,
+                point_groups=None):
+        """Density and depth at each ray's nearest approach to the points
+        (to those of its group, where it has one)."""
         o, d = origins.double().numpy(), directions.double().numpy()
-        rel = self.points[None] - o[:, None]
+        if not len(points.positions):
+            return torch.zeros(len(o)), torch.zeros(len(o))
+        rel = points.positions[None] - o[:, None]
         along = (rel * d[:, None]).sum(-1)
         gap = np.linalg.norm(rel - along[..., None] * d[:, None], axis=-1)
         if groups is not None:
             groups = np.asarray(groups)[:, None]
-            gap = np.where((groups < 0) | (self.owners[None] == groups), gap,
-                           np.inf)
+            gap = np.where((groups < 0) | (point_groups[None] == groups),
+                           gap, np.inf)
         best = gap.argmin(1)
         rows = np.arange(len(o))
         depth = torch.as_tensor(along[rows, best], dtype=torch.float32)
@@ -105,22 +121,28 @@ class OracleField:
     def densest_in_groups(self, origins, directions, frames, points,
                           ray_groups, point_groups):
         self.grouped = ray_groups.numpy()
-        self.point_groups = point_groups.tolist()
-        return self.densest(origins, directions, ray_groups.numpy())
+        # each condition's 2D instance, as the labeler assigned it
+        self.owners = {int(e): int(g) for e, g in zip(points.elements,
+                                                      point_groups)}
+        return self.densest(origins, directions, points, ray_groups.numpy(),
+                            point_groups.numpy())
 
     def render_chunked(self, origins, directions, frames, points):
-        density, depth = self.densest(origins, directions)
+        density, depth = self.densest(origins, directions, points)
         zeros = torch.zeros(len(o := origins))
         return RayRenderings(torch.zeros(len(o), 3), torch.zeros(len(o), 8),
                              zeros, density, depth, depth,
                              torch.ones(len(o), dtype=torch.long))
 
 
-def conditions():
-    """A prediction of each element (too low by 0.3 m), matched to its
-    instance."""
-    points = resample_polylines([line - [0, 0, 0.3] for _, line in
-                                 ELEMENTS.values()], 20)
+def conditions(divider_depth=1.0, divider_shift=(0.0, 0.0, 0.0)):
+    """A prediction of each element (too low by ``LIFT``), matched to its
+    instance; the divider's moved along the camera's rays to
+    ``divider_depth`` times its depth, then by ``divider_shift`` m."""
+    camera = CAM2EGO[:3, 3]
+    divider, boundary = (line for _, line in ELEMENTS.values())
+    divider = camera + divider_depth * (divider - camera) + divider_shift
+    points = resample_polylines([divider, boundary], 20) - [0, 0, LIFT]
     prediction = MapPrediction('s/000', MapElements(
         [0, 2], points, [0.9, 0.8]), np.ones((2, 4), np.float32))
     matches = InstanceMatches('s/000', 2, [0, 1], [3, 5], [3, 5], [0, 0],
@@ -128,8 +150,8 @@ def conditions():
     return {'s/000': prediction}, {'s/000': matches}
 
 
-def label(fallback='drop', missing=(), field=None, **kw):
-    predictions, matches = conditions()
+def label(fallback='drop', missing=(), field=None, given=None, **kw):
+    predictions, matches = given or conditions()
     labeler = LABEL_GENERATORS.build(
         dict(type='NeRFLabeler', fallback=fallback,
              ipm=dict(mode='flat') if fallback == 'ipm' else None, **kw),
@@ -155,15 +177,16 @@ def test_labels_lie_on_the_elements_and_are_clipped():
 
 
 def test_instances_without_density_and_the_fallbacks():
-    labeler, labels = label('drop', missing=(5, ))
+    # the field learned nothing on the boundary (class 2, instance 5)
+    labeler, labels = label('drop', missing=(2, ))
     assert labels.labels.tolist() == [0]
     assert labeler.stats['empty'] == 1 and labeler.stats['fallback'] == 0
-    labeler, labels = label('prediction', missing=(5, ))
+    labeler, labels = label('prediction', missing=(2, ))
     assert sorted(labels.labels.tolist()) == [0, 2]
     boundary = labels.points[labels.labels == 2][0]
     assert np.abs(boundary[:, 2] - (-0.1)).max() < 1e-9  # as predicted
     assert labeler.stats['fallback'] == 1
-    labeler, labels = label('ipm', missing=(5, ))
+    labeler, labels = label('ipm', missing=(2, ))
     assert sorted(labels.labels.tolist()) == [0, 2]
     boundary = labels.points[labels.labels == 2][0]
     assert np.abs(boundary[:, 2]).max() < 1e-6  # flat IPM: on the ground
@@ -176,7 +199,7 @@ def test_instance_selection_asks_for_each_ray_s_own_element():
     field = OracleField()
     _, labels = label(field=field)
     assert set(field.grouped.tolist()) == {3, 5}
-    assert field.point_groups == [3, 5]  # the conditions' matched instances
+    assert field.owners == {0: 3, 1: 5}  # the conditions' matched instances
     _, plain = label(select='density')
     np.testing.assert_allclose(np.sort(labels.points, axis=None),
                                np.sort(plain.points, axis=None))
@@ -188,7 +211,35 @@ def test_instance_selection_asks_for_each_ray_s_own_element():
                           matches={'s/000': only})
     labeler.label_scene(SceneFrames(OneFrame(), 's', [0]))
     assert set(field.grouped.tolist()) == {3, -1}
-    assert field.point_groups == [3, 0]
+    assert field.owners == {0: 3, 1: 0}
+
+
+def test_the_labels_follow_the_conditions():
+    """The field sees the frame's kept predictions and nothing else: a
+    prediction the matcher did not keep gives its instance no density (it
+    is dropped); one moved along its rays moves the label with it, one
+    moved off them leaves the instance without density."""
+    predictions, matches = conditions()
+    divider_only = InstanceMatches('s/000', 2, [0], [3], [3], [0], [0.1],
+                                   [0.1], [0.0])
+    labeler, labels = label(given=(predictions, {'s/000': divider_only}))
+    assert labels.labels.tolist() == [0]
+    assert labeler.stats['empty'] == 1
+    # the divider's prediction at 0.8 of its depth along the same rays:
+    # its label moves there (y -1.6 m, z 0.62 m instead of -2 and 0.4)
+    _, base = label()
+    _, nearer = label(given=conditions(divider_depth=0.8))
+    assert sorted(nearer.labels.tolist()) == [0, 2]
+    camera = CAM2EGO[:3, 3]
+    expected = camera + 0.8 * (ELEMENTS[3][1][0] - camera)
+    divider = nearer.points[nearer.labels == 0][0]
+    np.testing.assert_allclose(np.median(divider[:, 1:], axis=0),
+                               expected[1:], atol=0.05)
+    np.testing.assert_allclose(nearer.points[nearer.labels == 2],
+                               base.points[base.labels == 2])
+    # 2 m to the side of its rays: nothing there
+    labeler, moved = label(given=conditions(divider_shift=(0.0, 2.0, 0.0)))
+    assert moved.labels.tolist() == [2] and labeler.stats['empty'] == 1
 
 
 def test_ray_subset_and_settings():

@@ -4,6 +4,7 @@ IPM labels and training."""
 import json
 import os
 import os.path as osp
+import shutil
 import subprocess
 import sys
 
@@ -13,6 +14,7 @@ import pytest
 from projects.maprf.structures import load_map_json
 
 LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'
+FIREWALL = osp.join(osp.dirname(osp.abspath(__file__)), 'firewall')
 
 
 def _fixture_log(repo_root):
@@ -73,10 +75,11 @@ def test_errors_are_reported(repo_root, tmp_path):
     assert not osp.exists(tmp_path / 'out')
 
 
-def _run(repo_root, *args):
+def _run(repo_root, *args, env=None):
     proc = subprocess.run([sys.executable, *args], capture_output=True,
                           text=True, cwd=repo_root,
-                          env=dict(os.environ, OMP_NUM_THREADS='1'))
+                          env=dict(os.environ, OMP_NUM_THREADS='1',
+                                   **(env or {})))
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
     return proc.stdout + proc.stderr
 
@@ -138,9 +141,18 @@ def test_maprf_av2_runs_on_the_converted_replay(repo_root, replay_data,
                                                 tmp_path):
     """configs/maprf_av2.py, with the tiny model, the replay's image size,
     one epoch a round and one round: IPM labels made on first use, round 0,
-    a self-training round through the real converter's data root."""
+    a self-training round through the real converter's data root, behind
+    the GT firewall. The run reads a copy of the data root without its gt/
+    folder, and in its process every read of that folder and every GT
+    producer (the AV2 map extractor among them) raises and is logged
+    (tests/tools/firewall/): the weak labels, the training and the round
+    have the 2D labels alone. Validation reads the val GT of the original
+    data root, named only by ``val_evaluator.gt_file``."""
     from mmengine.config import Config
     data = replay_data
+    weak = str(tmp_path / 'weak_root')
+    shutil.copytree(data, weak, ignore=shutil.ignore_patterns('gt'))
+    assert not osp.exists(osp.join(weak, 'gt'))
     cfg = Config.fromfile(osp.join(repo_root, 'configs', 'maprf_av2.py'))
     tiny = Config.fromfile(osp.join(repo_root, 'tests', 'tools', 'configs',
                                     'mapqr_tiny_av2_gt.py'))
@@ -151,12 +163,24 @@ def test_maprf_av2_runs_on_the_converted_replay(repo_root, replay_data,
     cfg.dump(config)
     work = str(tmp_path / 'work')
     labels = f'{tmp_path}/ipm_elevation_val.json'
+    log = str(tmp_path / 'firewall.log')
+    firewall = dict(MAPRF_FIREWALL_LOG=log,
+                    MAPRF_FIREWALL_GT=osp.join(weak, 'gt'),
+                    PYTHONPATH=os.pathsep.join(
+                        [FIREWALL, os.environ.get('PYTHONPATH', '')]))
+    # the firewall is in place: the copy's GT folder cannot be read
+    proc = subprocess.run(
+        [sys.executable, '-c', f'open({osp.join(weak, "gt", "val.json")!r})'],
+        capture_output=True, text=True, cwd=repo_root,
+        env=dict(os.environ, **firewall))
+    assert proc.returncode != 0 and 'GT firewall: open(' in proc.stderr
+    os.remove(log)
     out = _run(repo_root, 'tools/train.py', config, '--work-dir', work,
-               '--cfg-options', f'train_dataloader.dataset.data_root={data}',
+               '--cfg-options', f'train_dataloader.dataset.data_root={weak}',
                'train_dataloader.dataset.split=val',
                f'train_dataloader.dataset.label_file={labels}',
                'train_dataloader.dataset.supervised=False',
-               f'val_dataloader.dataset.data_root={data}',
+               f'val_dataloader.dataset.data_root={weak}',
                f'val_evaluator.gt_file={data}/gt/val.json',
                'model.bev_encoder.bev_size=(10,20)',
                'custom_hooks.0.rounds=1', 'custom_hooks.0.first_epochs=1',
@@ -168,11 +192,15 @@ def test_maprf_av2_runs_on_the_converted_replay(repo_root, replay_data,
                'self_training.nerf.encoding.bands=2',
                'self_training.labeler.max_rays=128',
                'self_training.matcher.min_score=0.0',
-               'self_training.matcher.max_geometric_cost=100.0')
+               'self_training.matcher.max_geometric_cost=100.0',
+               env=firewall)
+    assert not osp.exists(log)  # nothing asked for the GT
     assert 'Making the label set' in out
+    ipm = load_map_json(labels)
+    assert ipm.meta['label_set'] == 'ipm' and len(ipm.samples) == 6
     with open(osp.join(work, 'self_training', 'report.json')) as f:
         rounds = json.load(f)['rounds']
     assert [r['round'] for r in rounds] == [0, 1]
-    assert all('3d' in r['val'] for r in rounds)
+    assert all('3d' in r['val'] for r in rounds)  # validated on the val GT
     pseudo = load_map_json(osp.join(work, rounds[1]['label_set']))
     assert pseudo.meta['label_set'] == 'nerf' and len(pseudo.samples) == 6

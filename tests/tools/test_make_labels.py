@@ -91,6 +91,17 @@ def test_errors(repo_root, roots, tmp_path):
     assert proc.returncode != 0 and 'NAME=FILE' in proc.stderr
 
 
+def _refused_for_the_missing_gt(proc, root, split='train'):
+    """An analysis tool run on a data root without its GT: a one-line
+    error naming the missing file, no traceback, a failing exit status."""
+    assert proc.returncode == 1, (proc.returncode, proc.stderr[-2000:])
+    last = proc.stderr.strip().splitlines()[-1]
+    missing = osp.join(root, 'gt', f'{split}.json')
+    assert last.startswith('error: ') and 'not found' in last, last
+    assert last.endswith(missing), last
+    assert 'Traceback' not in proc.stderr
+
+
 def test_ipm_bounds(repo_root, roots):
     root, blind = roots
     proc = tool(repo_root, 'ipm_bounds.py', '--data', root)
@@ -101,7 +112,8 @@ def test_ipm_bounds(repo_root, roots):
                  'ideal_tilted_planes'):
         assert 0 < figures[f'{name}_3d_mAP'] <= 1
     proc = tool(repo_root, 'ipm_bounds.py', '--data', blind)
-    assert proc.returncode != 0 and 'gt' in proc.stderr
+    _refused_for_the_missing_gt(proc, blind)
+    assert proc.stdout == ''  # no figures
 
 
 def test_an_interrupted_run_resumes(repo_root, roots, tmp_path):
@@ -191,5 +203,10 @@ def test_label_diagnosis(repo_root, roots, tmp_path):
     proc = tool(repo_root, 'label_diagnosis.py', *args, '--fit-options',
                 'no_such_option=1')
     assert proc.returncode != 0 and 'no_such_option' in proc.stderr
-    proc = tool(repo_root, 'label_diagnosis.py', '--data', blind)
-    assert proc.returncode != 0 and 'gt' in proc.stderr
+    # without the GT it stops before lifting anything: no cache, no figures
+    cache, out = str(tmp_path / 'blind.npz'), str(tmp_path / 'blind.json')
+    proc = tool(repo_root, 'label_diagnosis.py', '--data', blind, '--mode',
+                'flat', '--cache', cache, '--out', out, '--quiet')
+    _refused_for_the_missing_gt(proc, blind)
+    assert proc.stdout == ''
+    assert not osp.exists(cache) and not osp.exists(out)

@@ -4,15 +4,12 @@ import os
 import threading
 
 import pytest
-import torch
+from fake_machine import HZ, FakeMachine, write_stat
 
-from projects.maprf.utils import thread_governor
 from projects.maprf.utils.thread_governor import (ThreadGovernor,
                                                   busy_seconds, governed,
                                                   process_cpus,
                                                   threads_for_load)
-
-HZ = os.sysconf('SC_CLK_TCK')
 
 
 @pytest.mark.parametrize('others, cores, max_threads, expected', [
@@ -22,22 +19,9 @@ def test_threads_for_load(others, cores, max_threads, expected):
     assert threads_for_load(others, cores, max_threads) == expected
 
 
-def _write_stat(path, busy_ticks, idle_ticks=1000):
-    """A /proc/stat whose cores 0.. have ``busy_ticks`` busy ticks each,
-    spread over user, nice, system, irq, softirq and steal, beside idle
-    and iowait ticks that must not count."""
-    lines = ['cpu  1 2 3 4 5 6 7 8 0 0\n']
-    for i, busy in enumerate(busy_ticks):
-        user, rest = busy - 10, 2
-        lines.append(f'cpu{i} {user} {rest} {rest} {idle_ticks} 50 {rest} '
-                     f'{rest} {rest} 0 0\n')
-    lines.append('intr 12345 0 0\nctxt 999\n')
-    path.write_text(''.join(lines))
-
-
 def test_busy_seconds_counts_the_given_cores_without_idle(tmp_path):
     stat = tmp_path / 'stat'
-    _write_stat(stat, [300, 500, 7000])
+    write_stat(stat, [300, 500, 7000])
     assert busy_seconds([0, 1], str(stat)) == pytest.approx(800 / HZ)
     assert busy_seconds([2], str(stat)) == pytest.approx(7000 / HZ)
 
@@ -46,43 +30,8 @@ def test_busy_seconds_is_none_without_the_file(tmp_path):
     assert busy_seconds([0], str(tmp_path / 'no_stat')) is None
 
 
-class _Machine:
-    """A fake 2-core machine: the clock, this process's CPU time and the
-    cores' busy ticks advance as a test says; torch's thread count is
-    recorded instead of set."""
-
-    def __init__(self, tmp_path, monkeypatch, threads=2):
-        self.stat = tmp_path / 'stat'
-        self.now, self.own, self.busy = 0.0, 0.0, 0
-        self.threads, self.calls = threads, []
-        monkeypatch.setattr(thread_governor.time, 'monotonic',
-                            lambda: self.now)
-        monkeypatch.setattr(thread_governor, '_own_seconds',
-                            lambda: self.own)
-        monkeypatch.setattr(thread_governor.os, 'sched_getaffinity',
-                            lambda pid: {0, 1})
-        monkeypatch.setattr(torch, 'get_num_threads', lambda: self.threads)
-        monkeypatch.setattr(torch, 'set_num_threads', self._set)
-        self._write()
-
-    def _set(self, n):
-        self.threads = n
-        self.calls.append(n)
-
-    def _write(self):
-        _write_stat(self.stat, [self.busy // 2 + 10, self.busy // 2 + 10])
-
-    def run(self, seconds, own_cores, other_cores):
-        """``seconds`` pass with this process on ``own_cores`` and other
-        processes on ``other_cores``."""
-        self.now += seconds
-        self.own += own_cores * seconds
-        self.busy += round((own_cores + other_cores) * seconds * HZ)
-        self._write()
-
-
 def test_governor_follows_a_competing_process(tmp_path, monkeypatch):
-    machine = _Machine(tmp_path, monkeypatch)
+    machine = FakeMachine(tmp_path, monkeypatch)
     governor = ThreadGovernor(interval=1.0, stat=str(machine.stat))
     assert governor.max_threads == 2
     assert governor.step() == 2  # first measurement: nothing to compare
@@ -100,7 +49,7 @@ def test_governor_follows_a_competing_process(tmp_path, monkeypatch):
 
 
 def test_governor_never_exceeds_its_maximum(tmp_path, monkeypatch):
-    machine = _Machine(tmp_path, monkeypatch, threads=1)
+    machine = FakeMachine(tmp_path, monkeypatch, threads=1)
     governor = ThreadGovernor(stat=str(machine.stat))
     assert governor.max_threads == 1  # e.g. OMP_NUM_THREADS=1
     governor.step()
@@ -109,7 +58,7 @@ def test_governor_never_exceeds_its_maximum(tmp_path, monkeypatch):
 
 
 def test_governor_does_nothing_without_proc_stat(tmp_path, monkeypatch):
-    machine = _Machine(tmp_path, monkeypatch)
+    machine = FakeMachine(tmp_path, monkeypatch)
     governor = ThreadGovernor(stat=str(tmp_path / 'no_stat'))
     for _ in range(3):
         machine.run(2.0, own_cores=0.5, other_cores=2.0)

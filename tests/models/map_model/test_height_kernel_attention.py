@@ -83,3 +83,52 @@ def test_learned_heights_move_the_pillar_and_train():
                     FORWARD[None, None], (H, W))
     out.sum().backward()
     assert attention.height_offsets.weight.grad.abs().sum() > 0
+
+
+def test_a_query_two_cameras_see_averages_them_in_its_own_frame():
+    attention = _identity_attention(num_cams=2)
+    bev_xy = torch.tensor([[8.0, 1.0], [-8.0, 1.0]])
+    # frame 0: both cameras look forward; frame 1: one forward, one back
+    cams = torch.stack([torch.stack([FORWARD, FORWARD]),
+                        torch.stack([FORWARD, BACKWARD])])
+    feats = _features([0, 1]).expand(2, -1, -1, -1, -1).clone()
+    feats[1, :, 2] = 2.0  # channel 2 tells the frames apart
+    out = attention(torch.zeros(2, 2, 4), bev_xy, feats,
+                    K.expand(2, 2, 3, 3), cams, (H, W))
+    uv, _ = project_points(torch.tensor([[8.0, 1.0, 0.0]]), K, FORWARD)
+    # frame 0, query ahead: the mean of cameras 0 and 1, at its projection
+    assert torch.allclose(out[0, 0, :2], uv[0], atol=1e-4)
+    assert torch.allclose(out[0, 0, 2:], torch.tensor([1.0, 0.5]))
+    # frame 0, query behind: no camera sees it
+    assert torch.count_nonzero(out[0, 1]) == 0
+    # frame 1: each query read by its one camera, in frame 1's features
+    assert torch.allclose(out[1, :, 2:], torch.tensor([[2.0, 0.0],
+                                                       [2.0, 1.0]]))
+
+
+def test_chunks_of_queries_give_the_same_features_and_gradients():
+    torch.manual_seed(0)
+    whole = HeightKernelAttention(embed_dims=8, num_heads=2, num_cams=2,
+                                  heights=(-1.0, 0.0), dropout=0.0)
+    chunked = HeightKernelAttention(embed_dims=8, num_heads=2, num_cams=2,
+                                    heights=(-1.0, 0.0), dropout=0.0,
+                                    chunk_size=3)
+    for p in whole.parameters():
+        nn.init.normal_(p, std=0.3)
+    chunked.load_state_dict(whole.state_dict())
+    bev_xy = torch.rand(8, 2) * 8 + torch.tensor([4.0, -4.0])
+    # two cameras ahead, 20 degrees apart: most queries in both
+    yaw = torch.eye(4)
+    yaw[:2, :2] = torch.tensor([[0.94, -0.34], [0.34, 0.94]])
+    cams = torch.stack([FORWARD, yaw @ FORWARD])[None].expand(2, -1, -1, -1)
+    feats = torch.randn(2, 2, 8, H, W)
+    outs = []
+    for attention in (whole, chunked):
+        query = torch.randn(2, 8, 8, requires_grad=True,
+                            generator=torch.Generator().manual_seed(1))
+        out = attention(query, bev_xy, feats, K.expand(2, 2, 3, 3), cams,
+                        (H, W))
+        out.square().sum().backward()
+        outs.append((out, query.grad, attention.height_offsets.weight.grad))
+    for a, b in zip(*outs):
+        assert torch.allclose(a, b, atol=1e-5)

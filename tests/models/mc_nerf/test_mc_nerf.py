@@ -1,12 +1,18 @@
 """The MC-NeRF end to end: shapes and gradients of a rendering, empty
-space, and the known-height recovery on a constructed multi-view scene."""
+space, and the known-height recovery on a constructed multi-view scene
+with the shipped CPU settings."""
+import os.path as osp
+
 import numpy as np
 import pytest
 import torch
-from height_scene import height_scene, wrong_height_prediction
+from height_scene import CAMERAS, height_scene, wrong_height_prediction
+from mmengine.config import Config
 
+from projects.maprf.engine.round_stages import train_nerf
 from projects.maprf.registry import MODELS
 from projects.maprf.structures import MapElements, MapPrediction
+from projects.maprf.utils import ThreadGovernor
 
 
 def small_nerf(**kw):
@@ -59,22 +65,6 @@ def test_frame_without_points_renders_nothing():
     assert (out.semantics == 0).all()
 
 
-def train(nerf, rays, prediction, steps, lr=3e-3):
-    origins, directions, frames = tensors(rays)
-    classes = torch.as_tensor(rays.classes)
-    instances = torch.as_tensor(rays.instances)
-    images = torch.as_tensor(rays.cameras)
-    optimizer = torch.optim.AdamW(nerf.parameters(), lr=lr)
-    for _ in range(steps):
-        out = nerf.render(origins, directions, frames,
-                          nerf.neural_points([prediction]))
-        loss = sum(nerf.loss(out, classes, instances, images).values())
-        optimizer.zero_grad()
-        loss.backward()
-        optimizer.step()
-    return out
-
-
 def labelled_heights(nerf, rays, prediction):
     origins, directions, frames = tensors(rays)
     out = nerf.render_chunked(origins, directions, frames,
@@ -85,19 +75,57 @@ def labelled_heights(nerf, rays, prediction):
     return points[labelled, 2]
 
 
-@pytest.mark.parametrize('height', [0.5, 1.0])
-def test_recovers_a_known_height_from_multi_view_labels(height):
-    # a line `height` m above the ground, seen from four frames' cameras;
-    # the prediction that conditions the field lies on the ground
+@pytest.fixture
+def governed_threads():
+    """A thread governor for the training, as a round has (two spinning
+    threads on a busy 2-core machine are several times slower than one);
+    torch's thread count restored afterwards."""
+    threads = torch.get_num_threads()
+    yield ThreadGovernor(interval=1.0)
+    torch.set_num_threads(threads)
+
+
+def test_recovers_a_known_height_from_multi_view_labels(repo_root,
+                                                        governed_threads):
+    """The shipped CPU settings (configs/_base_/self_training/
+    mc_nerf_cpu.py): its field (radius 2 m, 8 neighbours, the 0.5 m
+    density prior, F1's offsets held to 1 cm) trained by
+    :func:`train_nerf` with its ``nerf_train`` (AdamW 3e-3, weight decay,
+    cosine decay) for 200 steps, as many as one shipped epoch over the
+    default world (40 scenes of 40 frames, 8 frames a step); the rays are
+    half its budget, for time (256 labelled and 256 background rays a step
+    instead of 512 and 512: 64 + 64 from each of the 4 cameras). A line
+    0.5 m up; the prediction that conditions the field lies on the ground
+    and 1.5 m nearer the cameras, so the prior alone puts each ray's
+    densest sample too high. Measured (torch seeds 0, 1, 2): untrained,
+    median 0.645 m and 25 % of the rays within 0.1 m; trained, median
+    0.561, 0.556 and 0.543 m, and 79, 88 and 95 % within 0.1 m."""
+    spec = Config.fromfile(osp.join(
+        repo_root, 'configs', '_base_', 'self_training',
+        'mc_nerf_cpu.py')).self_training
+    height = 0.5
     torch.manual_seed(0)
-    nerf = small_nerf(radius=1.5)
-    rays = height_scene(height=height)
+    nerf = MODELS.build(dict(spec.nerf.to_dict(), instance_dims=16))
+    rays = height_scene(height=height,
+                        labelled=spec.rays.labelled // (2 * len(CAMERAS)),
+                        background=spec.rays.background // (2 * len(CAMERAS)))
     prediction = wrong_height_prediction()
-    train(nerf, rays, prediction, steps=120)
-    heights = labelled_heights(nerf, rays, prediction)
-    assert len(heights) > 0.9 * (rays.classes == 0).sum()
-    assert abs(np.median(heights) - height) < 0.1
-    assert np.mean(np.abs(heights - height) < 0.2) > 0.8
+    prediction.elements.points[..., 0] -= 1.5
+
+    def errors():
+        heights = labelled_heights(nerf, rays, prediction)
+        assert len(heights) > 0.9 * (rays.classes == 0).sum()
+        return np.abs(heights - height)
+
+    untrained = errors()
+    assert np.median(untrained) > 0.1 and np.mean(untrained < 0.1) < 0.4
+    report = train_nerf(nerf, {'s/000': rays}, {'s/000': prediction},
+                        **dict(spec.nerf_train.to_dict(), epochs=200),
+                        progress=False, governor=governed_threads)
+    assert report['steps'] == 200
+    trained = errors()
+    assert np.median(trained) < 0.1, np.median(trained)
+    assert np.mean(trained < 0.1) > 0.6, np.mean(trained < 0.1)
 
 
 def test_density_prior_peaks_where_the_ray_meets_the_prediction():

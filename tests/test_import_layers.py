@@ -1,0 +1,178 @@
+"""The floors of ``docs/architecture.md`` (section 1) hold: a module of
+``projects/maprf/`` imports its own subpackage and floors below it, nothing
+beside or above.
+
+The floors are read from the doc's list "Who imports whom", so they live in
+one place: whoever adds a subpackage writes it into the doc and this test
+follows. A floor is a numbered item; its members are the backticked names
+that lead the item, or, when none does, the names that lead its bullets.
+Imports are read with :mod:`ast` from every file, so function-level (lazy)
+imports and imports under ``if TYPE_CHECKING:`` count like any other: the
+doc makes no exception for them. Imports across subfolders of one
+subpackage are free, as the doc's notes on them say.
+"""
+import ast
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = 'projects.maprf'
+PACKAGE_ROOT = ROOT / 'projects' / 'maprf'
+DOC = ROOT / 'docs' / 'architecture.md'
+LIST = re.compile(r'### Who imports whom\n(.*?)\n#', re.S)
+ITEM = re.compile(r'^(\d+)\. (.*?)(?=^\d+\. |\n\n|\Z)', re.S | re.M)
+LEADING = re.compile(r'(?:`[^`]+`(?:,\s*|\s+and\s+)?)+')
+
+
+def leading_names(text):
+    """The backticked names at the start of ``text``, e.g. ``compat.py``
+    and ``registry.py`` of "`compat.py`, `registry.py`: nothing"."""
+    match = LEADING.match(text)
+    return re.findall(r'`([^`]+)`', match.group()) if match else []
+
+
+def doc_floors(text):
+    """Floor of each subpackage (``'geometry/'``), top-level module
+    (``'compat.py'``) and of the package's own ``'__init__.py'``, as the
+    list "Who imports whom" of ``text`` (the architecture page) says.
+
+    Raises:
+        AssertionError: the list is missing, a floor names nothing, or a
+            name is on two floors.
+    """
+    found = LIST.search(text)
+    assert found, 'docs/architecture.md has no list "### Who imports whom"'
+    floors = {}
+    for number, body in ITEM.findall(found.group(1)):
+        names = leading_names(body) or [
+            name for bullet in re.findall(r'^\s+- (.*)', body, re.M)
+            for name in leading_names(bullet)]
+        assert names, (f'floor {number} of docs/architecture.md names no '
+                       'subpackage: start the item, or each of its bullets, '
+                       'with the backticked names')
+        for name in names:
+            unit = name.removeprefix('projects/maprf/')
+            assert unit not in floors, f'{unit} is on two floors'
+            floors[unit] = int(number)
+    return floors
+
+
+def units(root):
+    """The subpackages (``'geometry/'``) and top-level modules
+    (``'compat.py'``, ``'__init__.py'``) of the package folder ``root``."""
+    return {f'{path.name}/' if path.is_dir() else path.name
+            for path in root.iterdir()
+            if path.suffix == '.py' or (path / '__init__.py').is_file()}
+
+
+def floor_problems(root, floors):
+    """What keeps ``floors`` (unit to floor) from covering the package
+    folder ``root`` exactly: units on no floor, floors naming no unit."""
+    present = units(root)
+    return ([f'projects/maprf/{unit} is on no floor: add it to the list '
+             '"Who imports whom" of docs/architecture.md, section 1'
+             for unit in sorted(present - set(floors))] +
+            [f'docs/architecture.md puts {unit} on floor {floors[unit]}, '
+             'but projects/maprf/ has no such subpackage or module'
+             for unit in sorted(set(floors) - present)])
+
+
+def imported_modules(node, package):
+    """The dotted modules an import statement ``node`` names, relative ones
+    resolved against ``package`` (the parts of the importing file's
+    package); a name imported from the top package counts as its own
+    module, since it may be a subpackage."""
+    if isinstance(node, ast.Import):
+        return [alias.name for alias in node.names]
+    base = package[:len(package) - node.level + 1] if node.level else []
+    module = '.'.join(base + ([node.module] if node.module else []))
+    if module == PACKAGE:
+        return [f'{module}.{alias.name}' for alias in node.names]
+    return [module]
+
+
+def unit_of(module, root):
+    """The unit (see :func:`units`) that a module of the package lands in;
+    an attribute of the top package lands in its ``'__init__.py'``."""
+    first = module[len(PACKAGE) + 1:].split('.')[0]
+    if (root / f'{first}.py').is_file():
+        return f'{first}.py'
+    return f'{first}/' if first and (root / first).is_dir() else '__init__.py'
+
+
+def upward_imports(root, floors):
+    """One message per import, in the package folder ``root`` of
+    :data:`PACKAGE`, of another unit that is not on a floor below the
+    importer's (``floors``: unit to floor, covering ``root``)."""
+    problems = []
+    for path in sorted(root.rglob('*.py')):
+        rel = path.relative_to(root)
+        importer = f'{rel.parts[0]}/' if len(rel.parts) > 1 else rel.name
+        package = PACKAGE.split('.') + list(rel.parts[:-1])
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if not isinstance(node, (ast.Import, ast.ImportFrom)):
+                continue
+            for module in imported_modules(node, package):
+                if module != PACKAGE and not module.startswith(
+                        f'{PACKAGE}.'):
+                    continue
+                target = unit_of(module, root)
+                if target != importer and floors[target] >= floors[importer]:
+                    problems.append(
+                        f'projects/maprf/{rel.as_posix()}:{node.lineno} '
+                        f'imports {module}: {target} is on floor '
+                        f'{floors[target]}, {importer} on floor '
+                        f'{floors[importer]}; a floor imports only floors '
+                        'below it')
+    return problems
+
+
+def test_the_package_keeps_the_doc_floors():
+    """Every unit of the package is on one floor of the doc, and no
+    module imports its own floor or one above."""
+    floors = doc_floors(DOC.read_text())
+    problems = floor_problems(PACKAGE_ROOT, floors)
+    assert not problems, '\n'.join(problems)
+    problems = upward_imports(PACKAGE_ROOT, floors)
+    assert not problems, '\n'.join(problems)
+
+
+def test_checker_catches_upward_and_sideways_imports_only(tmp_path):
+    """On a made-up package, the checker reports a lazy upward import, a
+    sideways one and one of the top package, but neither a downward import
+    nor one within a subpackage; and it names a unit on no floor."""
+    root = tmp_path / 'projects' / 'maprf'
+    files = {
+        '__init__.py': 'from . import high, low, side\n',
+        'low.py': 'def lazy():\n    from .high import deep\n',
+        'high/__init__.py': 'from .deep import x\n',
+        'high/deep/__init__.py': 'from ...low import lazy\nx = 1\n',
+        'high/deep/more.py': 'from .. import deep\nimport projects.maprf\n',
+        'side/__init__.py': 'from projects.maprf.high.deep import x\n',
+    }
+    for name, text in files.items():
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / name).write_text(text)
+    text = ('### Who imports whom\n\n1. `low.py`: nothing.\n2. Side by '
+            'side:\n   - `high/`: low\n   - `side/`: low\n3. '
+            '`projects/maprf/__init__.py` imports every floor.\n\n#')
+    floors = doc_floors(text)
+    assert floors == {'low.py': 1, 'high/': 2, 'side/': 2, '__init__.py': 3}
+    assert upward_imports(root, floors) == [
+        'projects/maprf/high/deep/more.py:2 imports projects.maprf: '
+        '__init__.py is on floor 3, high/ on floor 2; a floor imports only '
+        'floors below it',
+        'projects/maprf/low.py:2 imports projects.maprf.high: high/ is on '
+        'floor 2, low.py on floor 1; a floor imports only floors below it',
+        'projects/maprf/side/__init__.py:1 imports projects.maprf.high.deep: '
+        'high/ is on floor 2, side/ on floor 2; a floor imports only floors '
+        'below it',
+    ]
+    (root / 'new').mkdir()
+    (root / 'new' / '__init__.py').write_text('')
+    del floors['low.py']
+    assert floor_problems(root, floors) == [
+        'projects/maprf/low.py is on no floor: add it to the list "Who '
+        'imports whom" of docs/architecture.md, section 1',
+        'projects/maprf/new/ is on no floor: add it to the list "Who '
+        'imports whom" of docs/architecture.md, section 1']
