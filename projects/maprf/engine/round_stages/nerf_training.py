@@ -135,7 +135,8 @@ def train_nerf(nerf, pools: Dict[str, LabelledRays],
                  for t in tokens}
     rng = np.random.default_rng(seed)
     per_epoch = math.ceil(len(tokens) / batch_frames)
-    # rounded first: (29 / 7) * 7 is 29.000000000000004, not 30 steps
+    # rounded first: (29 / 7) * 7 is 29.000000000000004, which ceil
+    # would make 30 steps instead of 29
     steps = max(1, math.ceil(round(epochs * per_epoch, 9))) if tokens else 0
     optimizer = torch.optim.AdamW(nerf.parameters(), lr=lr,
                                   weight_decay=weight_decay)
