@@ -12,7 +12,7 @@
         [--split-file F] [--no-images] [--pc-range X0 Y0 Z0 X1 Y1 Z1]
         [--image-scale X] [--label-scale L] [--annotator-distance D]
         [--undistort] [--frames-from lidar|poses] [--frame-stride N]
-        [--max-frames M]
+        [--max-frames M] [--occlusion-width W]
     python tools/create_data.py nuscenes --root ROOT
         --version v1.0-trainval|v1.0-mini --out DIR [--split S ...]
         [--split-file F] [--no-images] [--pc-range X0 Y0 Z0 X1 Y1 Z1]
@@ -114,7 +114,8 @@ def _add_av2_parser(sub):
                      help='image size relative to the cameras (1: 2048 x '
                      '1550, images linked)')
     _add_label_arguments(av2, 1.0, 'relative to the cameras (1: 2048 x '
-                         '1550, whatever the image scale)')
+                         '1550, whatever the image scale; 3 for a replay '
+                         "written by 'av2-replay --layout av2')")
     av2.add_argument('--label-width', type=int, default=2,
                      help='2D label line width, label pixels')
     av2.add_argument('--undistort', action='store_true',
@@ -127,6 +128,10 @@ def _add_av2_parser(sub):
                      help='keep every n-th frame')
     av2.add_argument('--max-frames', type=int,
                      help='at most this many frames per log')
+    av2.add_argument('--occlusion-width', type=int, default=128,
+                     help='labels hidden by the ground (a crest) are found '
+                     'by ray casting the ground raster on this many pixels '
+                     'along each camera\'s longer side; 0: no occlusion')
 
 
 def _convert_av2(args):
@@ -135,7 +140,7 @@ def _convert_av2(args):
         label_width=args.label_width, images=not args.no_images,
         undistort=args.undistort, frames_from=args.frames_from,
         frame_stride=args.frame_stride, max_frames=args.max_frames,
-        label_scale=args.label_scale,
+        label_scale=args.label_scale, occlusion_width=args.occlusion_width,
         annotator_distance=args.annotator_distance)
     summary = convert_av2(args.root, args.out, settings, args.split_file,
                           args.split)
@@ -238,6 +243,10 @@ def _replay(args):
         folder = write_replay_log(log, args.out, args.av2_split, settings,
                                   seed)
         print(f'written: {folder}')
+    print('convert it with the replay\'s 2D labels: python '
+          f'tools/create_data.py av2 --root {args.out} --out DIR '
+          f'--label-scale {args.label_scale:g} --label-width '
+          f'{settings.label_width}')
 
 
 if __name__ == '__main__':

@@ -4,7 +4,8 @@ the world's true surface, so it evaluates a labeler and is never one.
 
     python tools/label_diagnosis.py --data DIR [--log LOG ...] [--split train]
         [--mode elevation] [--ground-height G] [--options KEY=VALUE ...]
-        [--fit-options KEY=VALUE ...] [--scenes N] [--cache FILE.npz]
+        [--fit-options KEY=VALUE ...] [--scenes N]
+        [--per-scene [--held-out SCENE ...]] [--cache FILE.npz]
         [--out FILE.json]
 
 For two point sets per frame, ``ipm`` (the labeler's lifted pixels,
@@ -25,6 +26,13 @@ log folders), per class:
   fitting makes of them, and the GT's elements;
 - ``fit``: the label AP after fitting (``fit_instances``, with
   ``--fit-options``), 3D and BEV.
+
+``--per-scene`` adds the figures of every scene alone (for a replay of
+several logs, one per log) and a table of them beside the pooled ones:
+per scene and class the lift error, grouping and AP of both sets.
+``--held-out`` names the scenes no setting was chosen on (for a replay,
+``av2-<log id>``): their frames are pooled once more, apart, so that a
+figure tuned on some logs is reported on the others.
 
 ``--cache`` keeps the lifted points (a NumPy file, no pickles) so that
 fitting options can be compared in seconds; it is reused only when it was
@@ -79,6 +87,11 @@ def parse_args(argv=None):
                         default={}, help='fit_instances arguments')
     parser.add_argument('--scenes', type=int, default=None,
                         help='only the first N scenes')
+    parser.add_argument('--per-scene', action='store_true',
+                        help='also the figures of every scene alone')
+    parser.add_argument('--held-out', nargs='+', default=[],
+                        help='with --per-scene: scenes also pooled apart '
+                        '(those no setting was chosen on)')
     parser.add_argument('--cache', help='lifted points, made or reused')
     parser.add_argument('--out', help='write the figures here (JSON)')
     parser.add_argument('--quiet', action='store_true')
@@ -269,6 +282,39 @@ def table(figures) -> str:
     return '\n'.join(rows)
 
 
+def scene_table(figures) -> str:
+    """Per scene and pooled: each class's lift error (3D median), grouping
+    (IPM instances, elements, GT) and AP 3D of both sets."""
+    rows = ['| scene | class | lift 3D median ipm / true (m) | instances | '
+            'elements | GT elements | AP 3D ipm | AP 3D true |',
+            '|---' * 8 + '|']
+    parts = dict(figures['scenes'], pooled={n: figures[n] for n in SETS})
+    if 'held_out' in figures:
+        parts['pooled, held out'] = figures['held_out']
+    for scene, f in parts.items():
+        for c in MAP_CLASSES:
+            g = f['ipm']['grouping'][c]
+            rows.append(
+                f'| {scene} | {c} | '
+                f'{f["ipm"]["lift"]["3d"][c].get("median", "-")} / '
+                f'{f["true"]["lift"]["3d"][c].get("median", "-")} | '
+                f'{g["instances"]} | {g["elements"]} | {g["gt"]} | '
+                f'{f["ipm"]["fit"]["3d"]["AP"][c]} | '
+                f'{f["true"]["fit"]["3d"]["AP"][c]} |')
+        rows.append(f'| {scene} | mAP | | | | | '
+                    f'**{f["ipm"]["fit"]["3d"]["mAP"]}** | '
+                    f'{f["true"]["fit"]["3d"]["mAP"]} |')
+    return '\n'.join(rows)
+
+
+def by_scene(frames):
+    """Frame token -> value, split by scene (tokens ``<scene>/<frame>``)."""
+    out = {}
+    for token, value in frames.items():
+        out.setdefault(token.rsplit('/', 1)[0], {})[token] = value
+    return out
+
+
 def main(argv=None):
     args = parse_args(argv)
     cfg = dict(type='IPMLabeler', mode=args.mode,
@@ -285,6 +331,11 @@ def main(argv=None):
                                     f'{args.split}.json')).samples
     except (TypeError, ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
+    names = {info['token'].rsplit('/', 1)[0] for info in dataset.data_list}
+    unknown = sorted(set(args.held_out) - names)
+    if unknown:
+        sys.exit(f'error: --held-out {unknown}: no such scene in '
+                 f'{args.data}, split {args.split} (it has {sorted(names)})')
     key = _cache_key(args, labeler)
     lifted = None
     if args.cache and osp.isfile(args.cache):
@@ -317,6 +368,20 @@ def main(argv=None):
             sys.exit(f'error: frame {e} has no GT in {args.data}/gt')
     figures['rays'] = ray_figures(lifted['rays'])
     print(table(figures))
+    if args.per_scene:
+        figures['scenes'] = {}
+        for name in SETS:
+            scenes = by_scene(lifted[name])
+            for scene, frames in scenes.items():
+                figures['scenes'].setdefault(scene, {})[name] = diagnose(
+                    frames, gt, labeler.pc_range, args.fit_options)
+            if args.held_out:
+                figures.setdefault('held_out', {})[name] = diagnose(
+                    {t: v for s in args.held_out
+                     for t, v in scenes[s].items()}, gt, labeler.pc_range,
+                    args.fit_options)
+        print()
+        print(scene_table(figures))
     if args.out:
         dump_json_atomic(figures, args.out, indent=1)
 

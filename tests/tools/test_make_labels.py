@@ -197,9 +197,28 @@ def test_label_diagnosis(repo_root, roots, tmp_path):
             rays['divider']['height_median'])
     assert 0 <= rays['boundary']['bev_over_1m'] <= 1
     proc = tool(repo_root, 'label_diagnosis.py', *args, '--fit-options',
-                'max_gap=1.0')
+                'max_gap=1.0', '--per-scene', '--out', out)
     assert proc.returncode == 0, proc.stderr
     assert f'lifted points from {cache}' in proc.stderr
+    with open(out) as f:
+        figures = json.load(f)
+    (scene, alone), = figures['scenes'].items()  # one scene: its figures
+    assert scene.startswith('syn-train-')  # are the pooled ones
+    assert alone['ipm']['fit'] == figures['ipm']['fit']
+    assert alone['true']['grouping'] == figures['true']['grouping']
+    assert f'| {scene} | mAP |' in proc.stdout
+    assert '| pooled | mAP |' in proc.stdout
+    proc = tool(repo_root, 'label_diagnosis.py', *args, '--per-scene',
+                '--held-out', scene, '--out', out)
+    assert proc.returncode == 0, proc.stderr
+    with open(out) as f:
+        figures = json.load(f)
+    assert (figures['held_out']['ipm']['fit'] ==
+            figures['scenes'][scene]['ipm']['fit'] != {})
+    assert '| pooled, held out | mAP |' in proc.stdout
+    proc = tool(repo_root, 'label_diagnosis.py', *args, '--per-scene',
+                '--held-out', 'no-such-scene')
+    assert proc.returncode != 0 and 'no-such-scene' in proc.stderr
     proc = tool(repo_root, 'label_diagnosis.py', *args, '--fit-options',
                 'no_such_option=1')
     assert proc.returncode != 0 and 'no_such_option' in proc.stderr

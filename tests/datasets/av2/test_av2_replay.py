@@ -95,14 +95,21 @@ def test_broken_logs_are_named(tmp_path):
     shutil.copytree(osp.join(LOG, 'map'), osp.join(broken, 'map'))
     with open(osp.join(broken, 'city_SE3_egovehicle.feather'), 'wb') as f:
         f.write(b'not a feather file')
-    with pytest.raises(ValueError, match='cannot read the log') as info:
+    with pytest.raises(ValueError, match='cannot read the feather') as info:
         load_av2_log(broken, SETTINGS)
     assert broken in str(info.value)
 
 
-def test_the_replay_as_a_sensor_log_converts_with_its_images(tmp_path):
-    root = str(tmp_path / 'av2')
-    folder = write_replay_log(LOG, root, 'val', SETTINGS)
+@pytest.fixture(scope='module')
+def sensor_log(tmp_path_factory):
+    """The replay written as an Argoverse 2 sensor log: (root, folder)."""
+    root = str(tmp_path_factory.mktemp('sensor_log') / 'av2')
+    return root, write_replay_log(LOG, root, 'val', SETTINGS)
+
+
+def test_the_replay_as_a_sensor_log_converts_with_its_images(sensor_log,
+                                                             tmp_path):
+    root, folder = sensor_log
     assert folder == osp.join(root, 'val', osp.basename(LOG))
     assert sorted(os.listdir(folder)) == [
         'calibration', 'city_SE3_egovehicle.feather', 'map', 'sensors']
@@ -134,3 +141,62 @@ def test_the_replay_as_a_sensor_log_converts_with_its_images(tmp_path):
     image = cv2.imread(osp.join(folder, 'sensors', 'cameras',
                                 'ring_side_left', frames[2][:-8] + '.jpg'))
     assert image.shape == (46, 61, 3)
+
+
+def _labels_by_camera(sample):
+    return {c['name']: lab['semantic']
+            for c, lab in zip(sample['cams'], sample['labels2d'])}
+
+
+def _agreement(replay, converted, frames):
+    """IoU of the labelled pixels of the replay's and the converted
+    frames (one class), per camera by name, and the two GT files."""
+    a = BaseMapDataset(replay, 'infos/train.json')
+    b = BaseMapDataset(converted, 'infos/val.json')
+    inter = union = 0
+    for i in range(frames):
+        ours, theirs = _labels_by_camera(a[i]), _labels_by_camera(b[i])
+        assert set(ours) == set(theirs)
+        for name, sem in ours.items():
+            assert sem.shape == theirs[name].shape  # the replay's scale
+            drawn_a, drawn_b = sem != 255, theirs[name] != 255
+            inter += (drawn_a & drawn_b & (sem == theirs[name])).sum()
+            union += (drawn_a | drawn_b).sum()
+    gt_a = load_map_json(osp.join(replay, 'gt', 'train.json')).samples
+    gt_b = load_map_json(osp.join(converted, 'gt', 'val.json')).samples
+    return inter / union, list(gt_a.values())[:frames], list(gt_b.values())
+
+
+@pytest.mark.parametrize('heights', ['map', 'raster'])
+def test_one_log_gives_one_answer(replay, sensor_log, tmp_path, monkeypatch,
+                                  heights):
+    """The log replayed directly and the same log written as a sensor log
+    and converted at the replay's label scale: the same GT elements and
+    the same 2D labels, but for the elements' heights (the converter keeps
+    the map's own, the replay the ground raster's it renders on: a few
+    centimetres, a fraction of a label line). With the raster's heights
+    in the converter too, the labels are the replay's to the pixel."""
+    if heights == 'raster':
+        from projects.maprf.datasets.av2 import frames, read_ground_height
+        ground, extract = read_ground_height(LOG), frames.log_map_elements
+
+        def on_the_raster(avm):
+            elements = extract(avm)
+            for e in elements:
+                e.points[:, 2] = ground(e.points[:, 0], e.points[:, 1])
+            return elements
+
+        monkeypatch.setattr(frames, 'log_map_elements', on_the_raster)
+    out = str(tmp_path / 'converted')
+    convert_av2(sensor_log[0], out, AV2Settings(
+        max_frames=6, label_scale=SETTINGS.label_scale,
+        label_width=SETTINGS.label_width), progress=False)
+    iou, gt_replay, gt_converted = _agreement(replay, out, 6)
+    assert len(gt_converted) == 6
+    for a, b in zip(gt_replay, gt_converted):
+        assert list(a.labels) == list(b.labels)
+        for p, q in zip(a.polylines, b.polylines):
+            assert np.abs(p[:, :2] - q[:, :2]).max() < 0.02
+            assert np.abs(p[:, 2] - q[:, 2]).max() < (
+                0.1 if heights == 'map' else 1e-6)
+    assert iou > (0.8 if heights == 'map' else 0.999), iou

@@ -31,6 +31,8 @@ def test_common_settings():
         check_common_settings(_Settings(image_scale=1.5))
     with pytest.raises(ValueError, match='label_scale'):
         check_common_settings(_Settings(label_scale=0))
+    check_common_settings(_Settings(label_scale=3.0))  # finer than the
+    # cameras: a replay written as a sensor log, at its render size
     with pytest.raises(ValueError, match='annotator_distance'):
         check_common_settings(_Settings(annotator_distance=-1))
 

@@ -20,8 +20,12 @@ not clipped). 2D labels: the log's map elements within the annotator's
 distance of each camera (default 60 m, whatever the perception range)
 projected into it (:mod:`..converters.label_projection`) at the label
 scale (default 1: the camera's full resolution, whatever the image
-scale), without occlusion (a label behind a building or vehicle is still
-drawn) and with the pinhole model (the lens distortion is ignored unless
+scale; above 1 for logs whose full resolution is coarse, such as the
+replay written as a sensor log at its render size), hidden where the
+log's ground surface is nearer along the pixel ray (a crest, the far side
+of a dip: the ground raster ray cast on a grid of ``occlusion_width``
+pixels per camera, :mod:`..converters.ground_occlusion`), not by buildings
+or vehicles, and with the pinhole model (the lens distortion is ignored unless
 the images are undistorted). A log is written into
 ``<split>/.<log_id>.partial/`` and renamed when complete; the split's
 info and GT files are written (atomically) once all its logs are done.
@@ -38,7 +42,8 @@ from tqdm import tqdm
 
 from ..converters import (CameraRig, assemble_split, check_common_settings,
                           check_instance_ids, check_settings, frame_elements,
-                          nearby_elements, neighbour_frames, place_image,
+                          ground_distances, nearby_elements,
+                          neighbour_frames, occlusion_rig, place_image,
                           read_scene_frames, record_meta, scale_rig,
                           scene_done, scene_folder, write_frame, write_meta,
                           write_scene_files)
@@ -71,7 +76,11 @@ class AV2Settings:
             seconds.
         neighbour_offsets (tuple): auxiliary frame offsets, seconds.
         label_scale (float): 2D label size relative to the cameras' full
-            resolution (1: native).
+            resolution (1: native; above 1 for a coarse log such as the
+            replay's sensor-log layout, drawn there at 3).
+        occlusion_width (int): the ground's distances, which hide labels
+            behind crests, are ray cast on a grid of this many pixels along
+            each camera's longer side; 0: nothing hides a label.
         annotator_distance (float): the 2D labels show the map elements
             within this distance of the camera, metres.
     """
@@ -87,10 +96,14 @@ class AV2Settings:
     max_camera_offset: float = 0.025
     neighbour_offsets: tuple = (-2.0, 2.0)
     label_scale: float = 1.0
+    occlusion_width: int = 128
     annotator_distance: float = 60.0
 
     def __post_init__(self):
         check_common_settings(self)
+        if self.occlusion_width < 0:
+            raise ValueError(f'occlusion_width must be >= 0, got '
+                             f'{self.occlusion_width}')
         if self.undistort and not self.images:
             raise ValueError('undistort needs the images')
 
@@ -101,8 +114,14 @@ def _write_frames(folder, split, log: AV2Log, rig: CameraRig,
     the frame infos and GT samples."""
     stamps = np.array([f.timestamp_ns for f in log.frames]) / 1e9
     neighbours = neighbour_frames(stamps, settings.neighbour_offsets)
+    grid = occlusion_rig(log.rig, settings.occlusion_width)
     infos, gt = [], []
     for f, frame in enumerate(log.frames):
+        distances = None
+        if grid is not None and log.ground is not None:
+            distances = ground_distances(
+                log.ground, CameraRig(grid.names, grid.sizes, grid.K,
+                                      frame.cam2ego), frame.ego2global)
         entry, sample = write_frame(
             folder, split, log.log_id, f, stamps[f], frame.ego2global,
             frame_elements(log.elements, frame.ego2global,
@@ -113,7 +132,7 @@ def _write_frames(folder, split, log: AV2Log, rig: CameraRig,
             label_rig=CameraRig(label_rig.names, label_rig.sizes,
                                 label_rig.K, frame.cam2ego),
             label_width=settings.label_width,
-            max_distance=settings.annotator_distance)
+            max_distance=settings.annotator_distance, distances=distances)
         if settings.images:
             for k, name in enumerate(rig.names):
                 place_image(frame.images[k],

@@ -15,10 +15,12 @@ from typing import List, Optional
 
 import numpy as np
 
+from ...geometry import HeightField
 from ...utils import check_path_name
-from .log_reader import (RING_CAMERAS, ego_height, read_ground_height,
-                         read_poses, read_ring_rig, read_vector_map,
-                         resample_timestamps, sensor_timestamps)
+from .log_reader import (RING_CAMERAS, ego_height, read_ground_field,
+                         read_ground_height, read_poses, read_ring_rig,
+                         read_vector_map, resample_timestamps,
+                         sensor_timestamps)
 from .map_extractor import log_map_elements
 
 __all__ = ['AV2Frame', 'AV2Log', 'read_log']
@@ -59,6 +61,8 @@ class AV2Log:
         ego_height (float): the ego origin's height above the map's ground
             surface (median over the log's poses), metres.
         discarded (int): frames dropped for bad synchronisation.
+        ground (HeightField, optional): the map's ground-height surface,
+            city frame (what hides a map element from a camera).
     """
 
     log_id: str
@@ -68,6 +72,7 @@ class AV2Log:
     frames: List[AV2Frame]
     ego_height: float
     discarded: int = 0
+    ground: Optional[HeightField] = None
 
 
 def _nearest(stamps, query):
@@ -101,7 +106,7 @@ def read_log(log_dir: str, images: bool = True, frames_from: str = 'lidar',
              frame_stride: int = 1, max_frames: Optional[int] = None,
              max_camera_offset: float = 0.025) -> AV2Log:
     """Reads one log: calibration, poses, map, ground height (for the ego
-    height), frames, matched cameras.
+    height and the labels' occlusion), frames, matched cameras.
 
     Args:
         log_dir (str): the log folder.
@@ -150,4 +155,4 @@ def read_log(log_dir: str, images: bool = True, frames_from: str = 'lidar',
                                cam2ego, cam_files[f]))
     return AV2Log(log_id, rig, distortion, elements, frames,
                   ego_height(poses, read_ground_height(log_dir)),
-                  int((~keep).sum()))
+                  int((~keep).sum()), read_ground_field(log_dir))

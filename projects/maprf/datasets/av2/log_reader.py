@@ -19,12 +19,14 @@ import numpy as np
 import torch
 from scipy import ndimage
 
-from ...geometry import make_transform, rotation_from_quaternion
+from ...geometry import (HeightField, make_transform,
+                         rotation_from_quaternion)
 from ..converters import CameraRig
 
 __all__ = [
     'RING_CAMERAS', 'import_av2', 'read_ring_rig', 'read_poses',
-    'read_vector_map', 'read_ground_height', 'ego_height',
+    'read_vector_map', 'read_ground_height', 'read_ground_field',
+    'ego_height',
     'sensor_timestamps', 'resample_timestamps'
 ]
 
@@ -162,17 +164,9 @@ def read_vector_map(log_dir: str):
                          f'({type(e).__name__}: {e})') from None
 
 
-def read_ground_height(log_dir: str) -> Callable:
-    """The log's ground-height surface as a function.
-
-    Args:
-        log_dir (str): the log folder.
-
-    Returns:
-        callable: ``height(x, y)`` -> z of the ground at city XY (arrays
-        of one shape), metres; bilinear between the raster's cells, cells
-        without a height filled with the nearest known one.
-    """
+def _ground_raster(log_dir: str):
+    """The log's ground-height raster, cells without a height filled with
+    the nearest known one, and its devkit ``Sim2`` (city to raster)."""
     import_av2()  # the install hint if the devkit is missing
     from av2.map.map_api import GroundHeightLayer
     folder = Path(log_dir) / 'map'
@@ -190,7 +184,21 @@ def read_ground_height(log_dir: str) -> Callable:
         index = ndimage.distance_transform_edt(
             missing, return_distances=False, return_indices=True)
         array = array[tuple(index)]
-    sim2 = layer.array_Sim2_city
+    return array, layer.array_Sim2_city
+
+
+def read_ground_height(log_dir: str) -> Callable:
+    """The log's ground-height surface as a function.
+
+    Args:
+        log_dir (str): the log folder.
+
+    Returns:
+        callable: ``height(x, y)`` -> z of the ground at city XY (arrays
+        of one shape), metres; bilinear between the raster's cells, cells
+        without a height filled with the nearest known one.
+    """
+    array, sim2 = _ground_raster(log_dir)
 
     def height(x, y):
         xy = np.stack([np.asarray(x, np.float64),
@@ -201,6 +209,36 @@ def read_ground_height(log_dir: str) -> Callable:
             mode='nearest').reshape(xy.shape[:-1])
 
     return height
+
+
+def read_ground_field(log_dir: str) -> HeightField:
+    """The log's ground-height surface as a :class:`HeightField` (for ray
+    casting): the raster's cells, filled as in :func:`read_ground_height`,
+    city frame.
+
+    The devkit's ``Sim2`` maps city XY to raster (column, row) as
+    ``s * (R xy + t)``; the rasters are axis aligned (R = I), so cell
+    (row i, column j) is centred at city ``(j / s - t_x, i / s - t_y)``.
+
+    Args:
+        log_dir (str): the log folder.
+
+    Returns:
+        HeightField: heights (H, W) float32, metres; origin ``-t``,
+        resolution ``1 / s`` metres per cell.
+
+    Raises:
+        ValueError: an unreadable raster, or a rotated ``Sim2``.
+    """
+    array, sim2 = _ground_raster(log_dir)
+    if not np.allclose(np.asarray(sim2.R), np.eye(2), atol=1e-9):
+        raise ValueError(f'{Path(log_dir) / "map"}: the ground-height '
+                         'raster is rotated against the city frame (Sim2 '
+                         f'R = {np.asarray(sim2.R).tolist()}); only axis-'
+                         'aligned rasters are supported')
+    return HeightField(torch.from_numpy(array.astype(np.float32)),
+                       torch.from_numpy(-np.asarray(sim2.t, np.float64)),
+                       1.0 / float(sim2.s))
 
 
 def ego_height(ego2global: np.ndarray, ground: Callable) -> float:

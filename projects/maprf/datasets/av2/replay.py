@@ -7,12 +7,15 @@ logs without calibration) along its real poses, read with the official
 ``av2`` devkit. No real images exist for the public sample logs; this gives
 real road geometry and elevation.
 
-The GT map elements here are those of the painted map: dividers are the
-lane boundaries that carry paint (connected pieces of one mark type
-merged), ped crossings the outlines of the (overlap-merged) crossing
-polygons, boundaries the outline of the drivable area. Heights come from
-the ground-height surface the images are rendered on, so the 2D labels are
-exact projections of the GT. The converter of real AV2 data (after
+The GT map elements are the converter's (:func:`.map_extractor.
+log_map_elements`, so that a log replayed directly and the same log
+written as a sensor log and converted give one answer): dividers the lane
+boundaries that carry paint, ped crossings the outlines of the
+overlap-merged crossing polygons, boundaries the outline of the drivable
+area. Their heights come from the ground-height surface the images are
+rendered on (not the map's own, which differ by a few centimetres), so
+the 2D labels are exact projections of the GT; that is the one difference
+from the converted sensor log. The converter of real AV2 data (after
 MapTRv2) is :mod:`.converter`; its readers are shared. The data root
 records ``ego_height``, the ego origin's height above the ground (the
 median over the logs of :func:`.log_reader.ego_height`, about 0.33 m).
@@ -30,7 +33,6 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from ...structures import line_parts
 from ...utils import check_path_name
 from ..converters import (CameraRig, WorldElement, check_settings, load_rig,
                           record_meta, scale_rig)
@@ -39,11 +41,13 @@ from ..synthetic.generator import generate_split
 from ..synthetic.raster import paint_world
 from ..synthetic.scene import VIEW_MARGIN, WorldSettings
 from ..synthetic.world import MapDescription, Marking, SceneWorld
-from .log_reader import (ego_height, import_av2, read_ground_height,
-                         read_poses, read_ring_rig, resample_timestamps)
-from .map_extractor import overlap_groups
+from .lane_drive import drive_poses
+from .log_reader import (ego_height, read_ground_height, read_poses,
+                         read_ring_rig, read_vector_map, resample_timestamps,
+                         sensor_timestamps)
+from .map_extractor import log_map_elements
 
-__all__ = ['ReplayLog', 'load_av2_log', 'create_replay']
+__all__ = ['ReplayLog', 'replay_poses', 'load_av2_log', 'create_replay']
 
 _MARKS = {
     'SOLID_WHITE': ('white', 'solid'),
@@ -87,48 +91,29 @@ class ReplayLog:
         return (self.timestamps_ns - self.timestamps_ns[0]) / 1e9
 
 
-def _map_description(avm):
-    """Areas, paint and GT polylines (class, (V, 2)) of a static map."""
-    markings, by_mark = [], {}
+def _map_description(avm) -> MapDescription:
+    """Areas and paint of a static map (what is rendered)."""
+    markings = []
     for lane in avm.vector_lane_segments.values():
         for boundary, mark in ((lane.left_lane_boundary, lane.left_mark_type),
                                (lane.right_lane_boundary,
                                 lane.right_mark_type)):
             style = _MARKS.get(mark.value if hasattr(mark, 'value') else
                                str(mark))
-            if style is None:
-                continue
-            xy = boundary.xyz[:, :2]
-            markings.append(Marking(xy, *style))
-            by_mark.setdefault(style, []).append(shapely.LineString(xy))
-    elements = []
-    for lines in by_mark.values():
-        merged = shapely.line_merge(shapely.union_all(lines))
-        elements += [(0, np.asarray(g.coords)) for g in line_parts(merged)]
-    crossings, polygons, axes = [], [], []
+            if style is not None:
+                markings.append(Marking(boundary.xyz[:, :2], *style))
+    crossings = []
     for c in avm.vector_pedestrian_crossings.values():
         edge = c.edge1.xyz[-1, :2] - c.edge1.xyz[0, :2]
         edge = edge / max(np.linalg.norm(edge), 1e-9)
         crossings.append((c.polygon[:4, :2], np.array([-edge[1], edge[0]])))
-        polygons.append(Polygon(c.polygon[:, :2]).buffer(0))
-        axes.append(edge)
-    for group in overlap_groups(polygons, axes):
-        merged = shapely.union_all([polygons[i] for i in group])
-        for polygon in shapely.get_parts(merged):
-            if polygon.geom_type == 'Polygon':
-                elements.append(
-                    (1, np.asarray(polygon.exterior.coords)[:, :2]))
     road = shapely.union_all([
         Polygon(area.xyz[:, :2]).buffer(0)
         for area in avm.vector_drivable_areas.values()
     ])
-    for polygon in shapely.get_parts(road):
-        if polygon.geom_type == 'Polygon':
-            for ring in [polygon.exterior, *polygon.interiors]:
-                elements.append((2, np.asarray(ring.coords)))
     sidewalk = road.buffer(3.0).difference(road)
     return MapDescription(road, sidewalk, markings, crossings,
-                          curb_height=0.0), elements
+                          curb_height=0.0)
 
 
 def _rig_of_log(log: Path, fallback: str, image_scale: float):
@@ -137,13 +122,48 @@ def _rig_of_log(log: Path, fallback: str, image_scale: float):
     return scale_rig(read_ring_rig(str(log))[0], image_scale)
 
 
+def replay_poses(log_dir: str, avm=None, ground=None):
+    """The poses a replay of a log drives: the log's own
+    (``city_SE3_egovehicle.feather``) at 10 Hz, or, for a log without
+    poses, a drive through its map's lanes (:func:`.lane_drive.
+    drive_poses`), its times starting at the log's first LiDAR sweep (or
+    0).
+
+    Args:
+        log_dir (str): the log folder.
+        avm (ArgoverseStaticMap, optional): its map, if already read.
+        ground (callable, optional): its ground height, if already read.
+
+    Returns:
+        tuple: ``timestamps_ns`` (T,) int64, ``ego2global`` (T, 4, 4) ego
+        to city, metres, and ``driven`` (bool: made from the lanes).
+    """
+    log = Path(log_dir)
+    if (log / 'city_SE3_egovehicle.feather').is_file():
+        stamps, poses = read_poses(log_dir)
+        picked = resample_timestamps(stamps, _SAMPLE_RATE)
+        return picked, poses[np.searchsorted(stamps, picked)], False
+    if avm is None:
+        avm = read_vector_map(log_dir)
+    try:
+        times, ego2global = drive_poses(
+            avm, ground or read_ground_height(log_dir), rate=_SAMPLE_RATE)
+    except ValueError as e:
+        raise ValueError(f'{log}: no ego poses, and {e}') from None
+    lidar = log / 'sensors' / 'lidar'
+    start = sensor_timestamps(str(lidar), '.feather') if lidar.is_dir() \
+        else np.zeros(0, np.int64)
+    return times + (int(start[0]) if len(start) else 0), ego2global, True
+
+
 def load_av2_log(log_dir: str, settings: WorldSettings,
                  seed: int = 0) -> ReplayLog:
     """A replay scene of one Argoverse 2 log.
 
     Args:
-        log_dir (str): the log folder (``map/``, ``city_SE3_egovehicle.
-            feather``, optionally ``calibration/``).
+        log_dir (str): the log folder (``map/``, and
+            ``city_SE3_egovehicle.feather`` or a drive through the map's
+            lanes (:func:`replay_poses`), optionally ``calibration/``).
         settings (WorldSettings): rig (for logs without calibration),
             image scale, raster resolution.
         seed (int): texture seed.
@@ -151,34 +171,24 @@ def load_av2_log(log_dir: str, settings: WorldSettings,
     Returns:
         ReplayLog: the world (city frame), the poses at 10 Hz and the rig.
     """
-    ArgoverseStaticMap, av2_io = import_av2()
     log = Path(log_dir)
-    for need in ('map', 'city_SE3_egovehicle.feather'):
-        if not (log / need).exists():
-            raise FileNotFoundError(f'{log}: not an Argoverse 2 log ('
-                                    f'missing {need})')
-    try:
-        avm = ArgoverseStaticMap.from_map_dir(log / 'map')
-        poses = av2_io.read_city_SE3_ego(log)
-    except Exception as e:  # the devkit raises many kinds on bad files
-        raise ValueError(f'{log}: cannot read the log with the av2 devkit '
-                         f'({type(e).__name__}: {e})') from None
-    picked = resample_timestamps(np.array(sorted(poses)), _SAMPLE_RATE)
-    ego2global = np.array([poses[t].transform_matrix for t in picked])
+    if not (log / 'map').exists():
+        raise FileNotFoundError(f'{log}: not an Argoverse 2 log (missing '
+                                'map)')
+    avm = read_vector_map(log_dir)
     height_fn = read_ground_height(str(log))
-    description, polylines = _map_description(avm)
+    picked, ego2global, _ = replay_poses(log_dir, avm, height_fn)
+    description = _map_description(avm)
     lo = ego2global[:, :2, 3].min(0) - VIEW_MARGIN
     hi = ego2global[:, :2, 3].max(0) + VIEW_MARGIN
     rng = np.random.default_rng(seed)
     raster = paint_world(rng, description, height_fn,
                          (lo[0], lo[1], hi[0], hi[1]), settings.resolution)
-    elements = []
-    for label, xy in polylines:
-        if len(xy) < 2:
-            continue
-        z = height_fn(xy[:, 0], xy[:, 1])
-        elements.append(WorldElement(len(elements) + 1, label,
-                                     np.column_stack([xy, z])))
+    elements = [
+        WorldElement(e.instance_id, e.label, np.column_stack(
+            [e.points[:, :2], height_fn(e.points[:, 0], e.points[:, 1])]))
+        for e in log_map_elements(avm)
+    ]
     appearance = dict(gain=[1.0, 1.0, 1.0], sky_horizon=[0.78, 0.82, 0.88],
                       sky_zenith=[0.35, 0.52, 0.82], sun=[0.4, 0.3, 0.866])
     world = SceneWorld(raster, elements, np.zeros((0, 7)), np.zeros((0, 3)),
@@ -224,6 +234,6 @@ def create_replay(root: str, logs: List[str], val_logs: int,
 
         generate_split(root, split, [names[i] for i in index], make_scene,
                        settings, meta)
-    heights = [ego_height(read_poses(log)[1], read_ground_height(log))
+    heights = [ego_height(replay_poses(log)[1], read_ground_height(log))
                for log in logs]
     record_meta(root, ego_height=round(float(np.median(heights)), 4))

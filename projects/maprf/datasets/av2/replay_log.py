@@ -12,7 +12,9 @@ av2``) runs end to end on it, images included, without licensed images.
 - ``calibration/intrinsics.feather``: the cameras at the rendered image
   size, pinhole (k1 = k2 = k3 = 0), and
   ``calibration/egovehicle_SE3_sensor.feather``: their poses;
-- ``city_SE3_egovehicle.feather`` and ``map/``: the log's own, copied.
+- ``city_SE3_egovehicle.feather`` and ``map/``: the log's own, copied
+  (for a log without poses, the replay's drive through its lanes,
+  :func:`.replay.replay_poses`, written with the devkit's columns).
 
 A log is written into ``<split>/.<log id>.partial/`` and renamed when
 complete (:func:`..converters.scene_folder`); a log written before is
@@ -56,6 +58,20 @@ def _write_calibration(folder: str, rig: CameraRig) -> None:
             osp.join(folder, 'calibration', 'egovehicle_SE3_sensor.feather'))
 
 
+def _write_poses(path: str, timestamps_ns: np.ndarray,
+                 ego2global: np.ndarray) -> None:
+    """``city_SE3_egovehicle.feather`` of poses (the devkit's columns)."""
+    import_av2()
+    import pandas as pd
+    from av2.geometry.geometry import mat_to_quat
+    quat = mat_to_quat(ego2global[:, :3, :3])  # (T, 4) w, x, y, z
+    pd.DataFrame(dict(
+        timestamp_ns=timestamps_ns.astype(np.int64), qw=quat[:, 0],
+        qx=quat[:, 1], qy=quat[:, 2], qz=quat[:, 3],
+        tx_m=ego2global[:, 0, 3], ty_m=ego2global[:, 1, 3],
+        tz_m=ego2global[:, 2, 3])).to_feather(path)
+
+
 def _write_sweep(path: str) -> None:
     """A LiDAR sweep file without returns (the devkit's columns)."""
     import_av2()
@@ -72,8 +88,8 @@ def write_replay_log(log_dir: str, root: str, split: str,
     """Renders one Argoverse 2 log and writes it as a sensor log.
 
     Args:
-        log_dir (str): the log folder (``map/``,
-            ``city_SE3_egovehicle.feather``, optionally ``calibration/``).
+        log_dir (str): the log folder (``map/``, optionally
+            ``city_SE3_egovehicle.feather`` and ``calibration/``).
         root (str): the sensor dataset root to write into.
         split (str): its split folder, e.g. ``'val'``.
         settings (WorldSettings): image scale, rig (for logs without
@@ -99,8 +115,12 @@ def write_replay_log(log_dir: str, root: str, split: str,
     renderer = Renderer(replay.world, replay.rig)
     with scene_folder(root, split, log_id) as folder:
         _write_calibration(folder, replay.rig)
-        shutil.copyfile(osp.join(log_dir, 'city_SE3_egovehicle.feather'),
-                        osp.join(folder, 'city_SE3_egovehicle.feather'))
+        poses = osp.join(log_dir, 'city_SE3_egovehicle.feather')
+        if osp.isfile(poses):
+            shutil.copyfile(poses, osp.join(folder, osp.basename(poses)))
+        else:
+            _write_poses(osp.join(folder, osp.basename(poses)),
+                         replay.timestamps_ns, replay.ego2global)
         shutil.copytree(osp.join(log_dir, 'map'), osp.join(folder, 'map'))
         cameras = [osp.join(folder, 'sensors', 'cameras', name)
                    for name in replay.rig.names]

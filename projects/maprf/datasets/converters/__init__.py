@@ -1,10 +1,12 @@
 """The kit every data-root writer shares (the synthetic generator, the
 Argoverse 2 and nuScenes converters and the Argoverse 2 replay): camera
-rigs, map elements and their per-frame pieces, 2D-label projection, the
+rigs, map elements and their per-frame pieces, 2D-label projection and
+what the ground hides from it, the
 atomic scene folder, frame writing, split assembly and the settings
 checks. It imports none of those writers."""
 from .camera_rig import BUILTIN_RIGS, CameraRig, load_rig, scale_rig
 from .frame_writer import write_frame, write_frame_labels, write_png
+from .ground_occlusion import ground_distances, occlusion_rig
 from .images import place_image, write_jpeg
 from .label_projection import project_labels
 from .scene_folder import scene_folder
@@ -20,7 +22,8 @@ from .world_element import (CAMERA_REACH, MIN_PIECE, WorldElement,
 
 __all__ = [
     'BUILTIN_RIGS', 'CameraRig', 'load_rig', 'scale_rig', 'write_frame',
-    'write_frame_labels', 'write_png', 'place_image', 'write_jpeg',
+    'write_frame_labels', 'write_png', 'ground_distances', 'occlusion_rig',
+    'place_image', 'write_jpeg',
     'project_labels', 'scene_folder', 'META_KEYS', 'check_common_settings',
     'check_settings', 'write_meta', 'record_meta', 'assemble_split',
     'gt_part_path', 'neighbour_frames', 'read_scene_frames', 'scene_done',

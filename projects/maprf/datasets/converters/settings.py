@@ -16,9 +16,11 @@ META_KEYS = ('generator', 'version', 'settings', 'seed', 'scenes', 'logs')
 def check_common_settings(settings) -> None:
     """Normalizes and checks the settings every converter has, in place:
     ``pc_range`` (x_min, y_min, z_min, x_max, y_max, z_max, metres),
-    ``neighbour_offsets`` (seconds), ``image_scale`` and ``label_scale``
-    (in (0, 1], relative to the cameras' full resolution) and
-    ``annotator_distance`` (> 0, metres).
+    ``neighbour_offsets`` (seconds), ``image_scale`` (in (0, 1], relative
+    to the cameras' full resolution), ``label_scale`` (> 0, likewise: above
+    1 the labels are drawn finer than the cameras' pixels, for logs whose
+    full resolution is coarse, such as a replay written as a sensor log)
+    and ``annotator_distance`` (> 0, metres).
 
     Args:
         settings: a converter's settings dataclass.
@@ -33,10 +35,12 @@ def check_common_settings(settings) -> None:
     if len(r) != 6 or not all(r[i] < r[i + 3] for i in range(3)):
         raise ValueError(f'pc_range is x_min, y_min, z_min, x_max, y_max, '
                          f'z_max, got {r}')
-    for name in ('image_scale', 'label_scale'):
-        if not 0 < getattr(settings, name) <= 1:
-            raise ValueError(f'{name} must be in (0, 1], got '
-                             f'{getattr(settings, name)}')
+    if not 0 < settings.image_scale <= 1:
+        raise ValueError(f'image_scale must be in (0, 1], got '
+                         f'{settings.image_scale}')
+    if not settings.label_scale > 0:
+        raise ValueError(f'label_scale must be > 0, got '
+                         f'{settings.label_scale}')
     if not settings.annotator_distance > 0:
         raise ValueError(f'annotator_distance must be > 0, got '
                          f'{settings.annotator_distance}')
