@@ -1,11 +1,11 @@
 """A drive through a log map's lanes, for maps that come without ego poses:
 the route is the first chain of lane segments along their successors
 that reaches the length asked for (else the longest found; start lanes in
-id order, depth first, at most 100 000 chains tried), its centre line
-resampled at ``speed / rate`` metres, the ego on the ground at
-``ego_height`` with its x axis along the route and its z axis the
-ground's normal (so it pitches and rolls with the road, as the real poses
-do).
+id order, depth first, at most 100 000 chains tried), driven along its
+centre line at a steady speed by the synthetic world's trajectory model
+(:func:`..synthetic.trajectory.poses_along`: x along the route, pitch and
+roll from the ground under the wheels, as the real poses have them), the
+ego origin raised ``ego_height`` along its z axis.
 
 Real Argoverse 2 logs drive 2.5 and 4.7 m/s over 16 s (the two fixture
 logs), their ego origin 0.32 m above the ground raster; the defaults drive
@@ -15,11 +15,16 @@ from typing import Callable, Dict, List, Tuple
 
 import numpy as np
 
+from ..synthetic.trajectory import WHEELBASE, poses_along
+
 __all__ = ['lane_route', 'drive_poses']
 
 #: The ego origin's height above the ground (the fixture logs' 0.318 and
 #: 0.324, :func:`.log_reader.ego_height`), metres.
 EGO_HEIGHT = 0.32
+#: Route metres the drive cannot use (the synthetic trajectory's stop
+#: before the end: the wheelbase and a metre).
+_END = WHEELBASE + 1.0
 #: Lanes chained at most, per route, and routes tried at most.
 _MAX_LANES = 40
 _MAX_TRIES = 100000
@@ -97,48 +102,21 @@ def drive_poses(avm, ground: Callable, speed: float = 5.0,
         ``ego2global`` (T, 4, 4) ego to city transforms, metres.
 
     Raises:
-        ValueError: a map whose longest route is under 10 m.
+        ValueError: a map whose longest lane route gives under 10 m of
+            driving.
     """
     lines = _centrelines(avm)
-    route = lane_route(avm, speed * duration)
+    route = lane_route(avm, speed * duration + _END)
     xy = np.concatenate([lines[i][:, :2] for i in route])
     step = np.linalg.norm(np.diff(xy, axis=0), axis=1)
     xy = xy[np.concatenate([[True], step > 1e-6])]  # shared end points
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(
         np.diff(xy, axis=0), axis=1))])
-    if s[-1] < 10.0:
+    if s[-1] < 10.0 + _END:
         raise ValueError(f'the map\'s longest lane route is {s[-1]:.1f} m, '
                          'too short to drive')
-    count = int(min(duration, s[-1] / speed) * rate)
-    at = np.arange(count) * speed / rate
-    centre = np.stack([np.interp(at, s, xy[:, 0]),
-                       np.interp(at, s, xy[:, 1])], 1)
-    ahead = np.stack([np.interp(at + 1.0, s, xy[:, 0]),
-                      np.interp(at + 1.0, s, xy[:, 1])], 1)
-    behind = np.stack([np.interp(at - 1.0, s, xy[:, 0]),
-                       np.interp(at - 1.0, s, xy[:, 1])], 1)
-    heading = ahead - behind
-    heading /= np.linalg.norm(heading, axis=1, keepdims=True)
-    return ((np.arange(count) * 1e9 / rate).astype(np.int64),
-            _poses_on_ground(centre, heading, ground, ego_height))
-
-
-def _poses_on_ground(xy, heading, ground, ego_height, half=1.5):
-    """(T, 4, 4) poses at ``xy`` facing ``heading`` (both (T, 2)), on the
-    ground's tangent plane over a 2 * ``half`` metre footprint."""
-    left = np.stack([-heading[:, 1], heading[:, 0]], 1)
-    z = ground(xy[:, 0], xy[:, 1])
-    rise = (ground(*(xy + half * heading).T) -
-            ground(*(xy - half * heading).T)) / (2 * half)
-    tilt = (ground(*(xy + half * left).T) -
-            ground(*(xy - half * left).T)) / (2 * half)
-    forward = np.column_stack([heading, rise])
-    side = np.column_stack([left, tilt])
-    up = np.cross(forward, side)
-    up /= np.linalg.norm(up, axis=1, keepdims=True)
-    forward /= np.linalg.norm(forward, axis=1, keepdims=True)
-    side = np.cross(up, forward)
-    poses = np.tile(np.eye(4), (len(xy), 1, 1))
-    poses[:, :3, 0], poses[:, :3, 1], poses[:, :3, 2] = forward, side, up
-    poses[:, :3, 3] = np.column_stack([xy, z]) + ego_height * up
-    return poses
+    times = np.arange(int(min(duration, (s[-1] - _END) / speed) * rate))
+    poses = poses_along(xy, times / rate, np.full(len(times), speed),
+                        ground)
+    poses[:, :3, 3] += ego_height * poses[:, :3, 2]
+    return (times * 1_000_000_000 // int(rate)).astype(np.int64), poses
