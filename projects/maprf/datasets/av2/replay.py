@@ -135,14 +135,14 @@ def replay_poses(log_dir: str, avm=None, ground=None):
         ground (callable, optional): its ground height, if already read.
 
     Returns:
-        tuple: ``timestamps_ns`` (T,) int64, ``ego2global`` (T, 4, 4) ego
-        to city, metres, and ``driven`` (bool: made from the lanes).
+        tuple: ``timestamps_ns`` (T,) int64 and ``ego2global`` (T, 4, 4)
+        ego to city, metres.
     """
     log = Path(log_dir)
     if (log / 'city_SE3_egovehicle.feather').is_file():
         stamps, poses = read_poses(log_dir)
         picked = resample_timestamps(stamps, _SAMPLE_RATE)
-        return picked, poses[np.searchsorted(stamps, picked)], False
+        return picked, poses[np.searchsorted(stamps, picked)]
     if avm is None:
         avm = read_vector_map(log_dir)
     try:
@@ -153,7 +153,7 @@ def replay_poses(log_dir: str, avm=None, ground=None):
     lidar = log / 'sensors' / 'lidar'
     start = sensor_timestamps(str(lidar), '.feather') if lidar.is_dir() \
         else np.zeros(0, np.int64)
-    return times + (int(start[0]) if len(start) else 0), ego2global, True
+    return times + (int(start[0]) if len(start) else 0), ego2global
 
 
 def load_av2_log(log_dir: str, settings: WorldSettings,
@@ -177,7 +177,7 @@ def load_av2_log(log_dir: str, settings: WorldSettings,
                                 'map)')
     avm = read_vector_map(log_dir)
     height_fn = read_ground_height(str(log))
-    picked, ego2global, _ = replay_poses(log_dir, avm, height_fn)
+    picked, ego2global = replay_poses(log_dir, avm, height_fn)
     description = _map_description(avm)
     lo = ego2global[:, :2, 3].min(0) - VIEW_MARGIN
     hi = ego2global[:, :2, 3].max(0) + VIEW_MARGIN
