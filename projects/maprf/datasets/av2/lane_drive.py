@@ -52,7 +52,11 @@ def lane_route(avm, length: float) -> List[int]:
     Returns:
         list[int]: lane segment ids in driving order (each lane once).
     """
-    lines = _centrelines(avm)
+    return _route(avm, _centrelines(avm), length)
+
+
+def _route(avm, lines, length):
+    """:func:`lane_route` on the map's centre lines, already read."""
     lengths = _lengths(lines)
     successors = {i: sorted(s for s in avm.vector_lane_segments[i].successors
                             if s in lines) for i in lines}
@@ -106,7 +110,7 @@ def drive_poses(avm, ground: Callable, speed: float = 5.0,
             driving.
     """
     lines = _centrelines(avm)
-    route = lane_route(avm, speed * duration + _END)
+    route = _route(avm, lines, speed * duration + _END)
     xy = np.concatenate([lines[i][:, :2] for i in route])
     step = np.linalg.norm(np.diff(xy, axis=0), axis=1)
     xy = xy[np.concatenate([[True], step > 1e-6])]  # shared end points
@@ -119,4 +123,4 @@ def drive_poses(avm, ground: Callable, speed: float = 5.0,
     poses = poses_along(xy, times / rate, np.full(len(times), speed),
                         ground)
     poses[:, :3, 3] += ego_height * poses[:, :3, 2]
-    return (times * 1_000_000_000 // int(rate)).astype(np.int64), poses
+    return np.round(times * 1e9 / rate).astype(np.int64), poses
