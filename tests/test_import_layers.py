@@ -100,11 +100,11 @@ def unit_of(module, root):
     return f'{first}/' if first and (root / first).is_dir() else '__init__.py'
 
 
-def upward_imports(root, floors):
-    """One message per import, in the package folder ``root`` of
-    :data:`PACKAGE`, of another unit that is not on a floor below the
-    importer's (``floors``: unit to floor, covering ``root``)."""
-    problems = []
+def package_imports(root):
+    """Every import of the package by a module in the package folder
+    ``root`` of :data:`PACKAGE`: (file relative to ``root``, line,
+    importing unit, imported module, imported unit)."""
+    found = []
     for path in sorted(root.rglob('*.py')):
         rel = path.relative_to(root)
         importer = f'{rel.parts[0]}/' if len(rel.parts) > 1 else rel.name
@@ -113,18 +113,31 @@ def upward_imports(root, floors):
             if not isinstance(node, (ast.Import, ast.ImportFrom)):
                 continue
             for module in imported_modules(node, package):
-                if module != PACKAGE and not module.startswith(
-                        f'{PACKAGE}.'):
-                    continue
-                target = unit_of(module, root)
-                if target != importer and floors[target] >= floors[importer]:
-                    problems.append(
-                        f'projects/maprf/{rel.as_posix()}:{node.lineno} '
-                        f'imports {module}: {target} is on floor '
-                        f'{floors[target]}, {importer} on floor '
-                        f'{floors[importer]}; a floor imports only floors '
-                        'below it')
-    return problems
+                if module == PACKAGE or module.startswith(f'{PACKAGE}.'):
+                    found.append((rel.as_posix(), node.lineno, importer,
+                                  module, unit_of(module, root)))
+    return found
+
+
+def upward_imports(root, floors):
+    """One message per import, in the package folder ``root`` of
+    :data:`PACKAGE`, of another unit that is not on a floor below the
+    importer's (``floors``: unit to floor, covering ``root``)."""
+    return [f'projects/maprf/{rel}:{line} imports {module}: {target} is on '
+            f'floor {floors[target]}, {importer} on floor {floors[importer]};'
+            ' a floor imports only floors below it'
+            for rel, line, importer, module, target in package_imports(root)
+            if target != importer and floors[target] >= floors[importer]]
+
+
+def imports_of(root, walled):
+    """One message per import of the unit ``walled`` (``'analysis/'``) by
+    any other module of the package folder ``root``, its ``__init__.py``
+    included."""
+    return [f'projects/maprf/{rel}:{line} imports {module}: nothing of the '
+            f'package imports {walled} (it may read the GT); tools do'
+            for rel, line, importer, module, target in package_imports(root)
+            if target == walled and importer != walled]
 
 
 def test_the_package_keeps_the_doc_floors():
@@ -134,6 +147,15 @@ def test_the_package_keeps_the_doc_floors():
     problems = floor_problems(PACKAGE_ROOT, floors)
     assert not problems, '\n'.join(problems)
     problems = upward_imports(PACKAGE_ROOT, floors)
+    assert not problems, '\n'.join(problems)
+
+
+def test_nothing_of_the_package_imports_analysis():
+    """``analysis/`` may read or rebuild the 3D GT: no module outside it,
+    the package's ``__init__.py`` included, imports it, so that no
+    training path can load it (the GT firewall as an import rule)."""
+    assert (PACKAGE_ROOT / 'analysis' / '__init__.py').is_file()
+    problems = imports_of(PACKAGE_ROOT, 'analysis/')
     assert not problems, '\n'.join(problems)
 
 
@@ -168,6 +190,13 @@ def test_checker_catches_upward_and_sideways_imports_only(tmp_path):
         'high/ is on floor 2, side/ on floor 2; a floor imports only floors '
         'below it',
     ]
+    (root / 'high' / 'uses.py').write_text('from ..side import x\n')
+    (root / 'side' / 'own.py').write_text('from . import x\n')
+    assert imports_of(root, 'side/') == [
+        'projects/maprf/__init__.py:1 imports projects.maprf.side: nothing '
+        'of the package imports side/ (it may read the GT); tools do',
+        'projects/maprf/high/uses.py:1 imports projects.maprf.side: nothing '
+        'of the package imports side/ (it may read the GT); tools do']
     (root / 'new').mkdir()
     (root / 'new' / '__init__.py').write_text('')
     del floors['low.py']

@@ -27,12 +27,11 @@ import sys
 import numpy as np
 import torch
 
+from projects.maprf.analysis import scene_true_surface, true_points
 from projects.maprf.datasets import BaseMapDataset
 from projects.maprf.datasets.synthetic.create import GENERATOR
-from projects.maprf.datasets.true_surface import scene_true_surface
 from projects.maprf.evaluation import chamfer_ap
-from projects.maprf.geometry import (intersect_rays_height_field,
-                                     intersect_rays_plane)
+from projects.maprf.geometry import intersect_rays_plane
 from projects.maprf.label_generators import (GroundModel, IPMLabeler,
                                              fit_instances)
 from projects.maprf.structures import (LabelledRays, MapElements,
@@ -57,15 +56,9 @@ def _frame_sets(sample, truth, labeler, surface):
     rays = LabelledRays.from_sample(sample)
     origins, directions = rays.origins, rays.directions
     classes, instances = rays.classes, rays.instances
-    pose = sample['ego2global']
-    world_o = origins @ pose[:3, :3].T + pose[:3, 3]
-    world_d = directions @ pose[:3, :3].T
-    t, hit = intersect_rays_height_field(
-        torch.from_numpy(world_o), torch.from_numpy(world_d), truth, 60.0,
-        num_steps=128, num_refine=10)
-    t, hit = t.numpy(), hit.numpy()
-    true = origins + directions * t[:, None]
-    world = world_o + world_d * t[:, None]
+    pose = np.asarray(sample['ego2global'], np.float64)
+    true, hit = true_points(origins, directions, pose, truth)
+    world = true @ pose[:3, :3].T + pose[:3, 3]
     residual = world[:, 2] - surface.sample(torch.from_numpy(
         world[:, :2])).numpy()
     ground = GroundModel(pose, 0.0, surface)

@@ -21,7 +21,11 @@ log folders), per class:
   range, its lifted point against its true-surface point: the height
   error (median and 90th percentile of its size), the 90th percentile left
   after one offset per frame and instance (what one elevation per instance
-  could not remove), and the share more than 1 m off in BEV;
+  could not remove), the share more than 1 m off in BEV, and the mean
+  signed height error (lifted minus true) in four lateral bands of the
+  true point (ego frame: more than 4 m to the right, 0-4 m to the right,
+  0-4 m and more than 4 m to the left), which shows a ground model that
+  is too high or too low on one side of the drive;
 - ``grouping``: instances with points in the range, the elements the
   fitting makes of them, and the GT's elements;
 - ``fit``: the label AP after fitting (``fit_instances``, with
@@ -47,28 +51,28 @@ import time
 import zipfile
 
 import numpy as np
-import torch
 from mmengine.config import DictAction
 from tqdm import tqdm
 
+from projects.maprf.analysis import (band_means, instance_lift_errors,
+                                     offset_residuals, ray_lift_errors,
+                                     scene_true_surface, true_points)
 from projects.maprf.datasets import BaseMapDataset
-from projects.maprf.datasets.true_surface import scene_true_surface
 from projects.maprf.evaluation import chamfer_ap
-from projects.maprf.evaluation.label_diagnosis import (instance_lift_errors,
-                                                       offset_residuals,
-                                                       ray_lift_errors)
-from projects.maprf.geometry import intersect_rays_height_field
 from projects.maprf.label_generators import dataset_scenes, fit_instances
 from projects.maprf.registry import LABEL_GENERATORS
-from projects.maprf.structures import (MAP_CLASSES, MapElements,
-                                       MapJSONSample, load_map_json)
+from projects.maprf.structures import (MAP_CLASSES, MapElements, MapJSONSample,
+                                       load_map_json)
 from projects.maprf.utils import atomic_write, dump_json_atomic, read_json
 
 SETS = ('ipm', 'true')
 #: the cached arrays of each set, per frame
 _FIELDS = dict(ipm=('points', 'classes', 'instances'),
                true=('points', 'classes', 'instances'),
-               rays=('classes', 'instances', 'height', 'sideways'))
+               rays=('classes', 'instances', 'height', 'sideways',
+                     'lateral'))
+#: the lateral bands of the rays' mean height error, ego y, metres
+BANDS = (-np.inf, -4.0, 0.0, 4.0, np.inf)
 
 
 def parse_args(argv=None):
@@ -98,22 +102,11 @@ def parse_args(argv=None):
     return parser.parse_args(argv)
 
 
-def _true_points(rays, pose, truth, max_distance):
-    """Where a frame's rays meet the true surface: (M, 3) ego points and
-    (M,) hits."""
-    world_o = rays.origins @ pose[:3, :3].T + pose[:3, 3]
-    world_d = rays.directions @ pose[:3, :3].T
-    t, hit = intersect_rays_height_field(
-        torch.from_numpy(world_o), torch.from_numpy(world_d), truth,
-        max_distance, num_steps=128, num_refine=10)
-    t, hit = t.numpy(), hit.numpy()
-    return rays.origins + rays.directions * t[:, None], hit
-
-
 def lift(args, meta, dataset, labeler):
     """Per set, frame token -> (points, classes, instances); for ``rays``,
-    frame token -> (classes, instances, height, sideways) of the rays that
-    meet both surfaces within the range."""
+    frame token -> (classes, instances, height, sideways, lateral) of the
+    rays that meet both surfaces within the range (``lateral``: the true
+    point's ego y)."""
     out = {name: {} for name in _FIELDS}
     scenes = list(dataset_scenes(dataset))[:args.scenes]
     frames = sum(len(s) for s in scenes)
@@ -129,8 +122,9 @@ def lift(args, meta, dataset, labeler):
                       for t in labeler.neighbour_tokens(scene, info)]
             rays, lifted, lifted_hit = labeler.cast_rays(
                 sample, others, surface, ground)
-            points, hit = _true_points(rays, np.asarray(sample['ego2global']),
-                                       truth, labeler.max_distance)
+            points, hit = true_points(rays.origins, rays.directions,
+                                      sample['ego2global'], truth,
+                                      labeler.max_distance)
             token = info['token']
             for name, keep, at in (('ipm', lifted_hit, lifted),
                                    ('true', hit, points)):
@@ -139,7 +133,7 @@ def lift(args, meta, dataset, labeler):
             rows, height, sideways = ray_lift_errors(
                 lifted, points, lifted_hit & hit, labeler.pc_range)
             out['rays'][token] = (rays.classes[rows], rays.instances[rows],
-                                  height, sideways)
+                                  height, sideways, points[rows, 1])
             bar.update()
     bar.close()
     return out
@@ -230,9 +224,9 @@ def ray_figures(frames):
     """Per class, the rays' lift errors against the true surface (see the
     module's description)."""
     parts = list(frames.values())
-    classes, instances, height, sideways = (
+    classes, instances, height, sideways, lateral = (
         np.concatenate([p[i] for p in parts]) if parts else np.zeros(0)
-        for i in range(4))
+        for i in range(5))
     frame = np.repeat(np.arange(len(parts)), [len(p[0]) for p in parts])
     out = {}
     for cls, name in enumerate(MAP_CLASSES):
@@ -250,7 +244,10 @@ def ray_figures(frames):
             height_p90=round(float(np.percentile(size, 90)), 3),
             height_p90_per_instance_offset=round(
                 float(np.percentile(left, 90)), 3),
-            bev_over_1m=round(float(np.mean(sideways[rows] > 1.0)), 3))
+            bev_over_1m=round(float(np.mean(sideways[rows] > 1.0)), 3),
+            height_mean_by_band=[
+                None if v is None else round(v, 3)
+                for v in band_means(height[rows], lateral[rows], BANDS)])
     return out
 
 
@@ -269,16 +266,20 @@ def table(figures) -> str:
                 f'{lift3.get("within_0_5", "-")} | {g["instances"]} | '
                 f'{g["elements"]} | {g["gt"]} | {f["fit"]["3d"]["AP"][c]} | '
                 f'{f["fit"]["bev"]["AP"][c]} |')
+        fit = f['fit']
         rows.append(f'| {name} | mAP | | | | | | | '
-                    f'**{f["fit"]["3d"]["mAP"]}** | {f["fit"]["bev"]["mAP"]} |')
+                    f'**{fit["3d"]["mAP"]}** | {fit["bev"]["mAP"]} |')
     rows += ['', '| ipm rays | rays | height error median / p90 (m) | '
-             'p90 after one offset per instance | BEV > 1 m |',
-             '|---' * 5 + '|']
+             'p90 after one offset per instance | BEV > 1 m | mean height '
+             'error (m), right > 4 / 0-4, left 0-4 / > 4 m |',
+             '|---' * 6 + '|']
     for c, r in figures['rays'].items():
+        bands = ' / '.join('-' if v is None else f'{v:+.3f}'
+                           for v in r.get('height_mean_by_band', ()))
         rows.append(f'| {c} | {r["rays"]} | {r.get("height_median", "-")} / '
                     f'{r.get("height_p90", "-")} | '
                     f'{r.get("height_p90_per_instance_offset", "-")} | '
-                    f'{r.get("bev_over_1m", "-")} |')
+                    f'{r.get("bev_over_1m", "-")} | {bands or "-"} |')
     return '\n'.join(rows)
 
 

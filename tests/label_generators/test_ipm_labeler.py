@@ -54,17 +54,19 @@ def test_flat_ipm_on_flat_ground():
     assert line[:, 0].min() < 5 and line[:, 0].max() > 22
 
 
-def test_elevation_finds_a_raised_crossing_line():
+@pytest.mark.parametrize('sides', [1, 2])
+def test_elevation_finds_a_raised_crossing_line(sides):
     """A line across the road 0.4 m above the ground plane: flat IPM puts
     it too far; the consistency search over three frames finds its height
-    and distance."""
+    and distance, with one cross slope or two (two slopes rising away from
+    the ego on both sides would take its height: a trough is refused)."""
     across = _line([14, -4, 0.4], [14, 4, 0.4])
     frames = [_frame(f's/{i}', x, [(5, 0, across)])
               for i, x in enumerate((0.0, -5.0, 5.0))]
     flat = IPMLabeler(mode='flat').label_frame(frames[0], frames[1:])
     assert flat.points[0][:, 0].mean() > 16  # 14 * 1.5 / 1.1 = 19 m
     labeler = IPMLabeler(mode='elevation', surface='plane',
-                         prior_weight=0.0)
+                         prior_weight=0.0, cross_slope_sides=sides)
     elements = labeler.label_frame(frames[0], frames[1:])
     line = elements.points[0]
     np.testing.assert_allclose(line[:, 0], 14.0, atol=0.5)
@@ -100,6 +102,41 @@ def test_the_cross_slope_tilts_the_ground_under_lines_along_the_drive():
             np.testing.assert_allclose(line[near, 2], 0.2, atol=0.05)
 
 
+def test_two_cross_slopes_follow_a_crowned_road():
+    """A road crowned at the ego's lane, falling 3 % to either side: one
+    cross slope cannot lower both sides, so the lines along the drive at
+    y = +-5 (4.5 m out of place: 5 * 1.35 / 1.5) stay where flat ground
+    puts them; one slope per side, found from the crossing's two halves,
+    puts both where they are."""
+    fall = 0.03
+
+    def crowned(line):
+        line[:, 2] = -fall * np.abs(line[:, 1])
+        return line
+
+    across = crowned(_line([14, -5, 0], [14, 5, 0]))
+    left = crowned(_line([4, 5, 0], [25, 5, 0]))
+    right = crowned(_line([4, -5, 0], [25, -5, 0]))
+    frames = [_frame(f's/{i}', x, [(5, 1, across), (6, 2, left),
+                                   (7, 2, right)])
+              for i, x in enumerate((0.0, -5.0, 5.0))]
+    for sides in (1, 2):
+        labeler = IPMLabeler(surface='plane', cross_slope_range=0.06,
+                             cross_slope_prior=0.0, cross_slope_sides=sides)
+        elements = labeler.label_frame(frames[0], frames[1:])
+        lines = elements.points[elements.labels == 2]
+        offsets = [np.abs(np.abs(line[line[:, 0] < 15, 1]) - 5).mean()
+                   for line in lines]
+        assert len(lines) == 2
+        if sides == 1:
+            assert max(offsets) > 0.3
+        else:
+            assert max(offsets) < 0.15
+            for line in lines:
+                near = line[:, 0] < 15
+                np.testing.assert_allclose(line[near, 2], -0.15, atol=0.05)
+
+
 def test_the_prior_keeps_the_ground_where_evidence_is_weak():
     """A line along the drive projects onto the same image line from every
     height; the prior keeps it on the ground."""
@@ -124,6 +161,8 @@ def test_settings_are_checked_and_errors_name_the_frame():
         IPMLabeler(surface='mesh')
     with pytest.raises(ValueError, match='fine_step'):
         IPMLabeler(fine_step=0)
+    with pytest.raises(ValueError, match='cross_slope_sides'):
+        IPMLabeler(cross_slope_sides=3)
     sample = _frame('scene-x/007', 0.0, [(1, 0, _line([4, 2, 0],
                                                       [9, 2, 0]))])
     with pytest.raises(ValueError, match='scene-x/007'):

@@ -196,6 +196,9 @@ def test_label_diagnosis(repo_root, roots, tmp_path):
     assert (rays['boundary']['height_median'] >
             rays['divider']['height_median'])
     assert 0 <= rays['boundary']['bev_over_1m'] <= 1
+    bands = rays['boundary']['height_mean_by_band']
+    assert len(bands) == 4 and any(v is not None for v in bands)
+    assert 'mean height error' in proc.stdout
     proc = tool(repo_root, 'label_diagnosis.py', *args, '--fit-options',
                 'max_gap=1.0', '--per-scene', '--out', out)
     assert proc.returncode == 0, proc.stderr

@@ -88,6 +88,27 @@ class ReprojectionConsistency:
         Returns:
             ndarray: (C, G) scores in [0, 1].
         """
+        hits, inside = self.counts(points, valid, instances, groups,
+                                   num_groups)
+        return self.fractions(hits, inside, groups, num_groups, min_inside)
+
+    @staticmethod
+    def fractions(hits: np.ndarray, inside: np.ndarray, groups: np.ndarray,
+                  num_groups: int, min_inside: float = 0.25) -> np.ndarray:
+        """:meth:`score` from :meth:`counts` (arguments as there)."""
+        size = np.bincount(groups, minlength=num_groups)
+        enough = inside >= min_inside * size[None]
+        return np.where(enough, hits / np.maximum(inside, 1), 0.0)
+
+    def counts(self, points: np.ndarray, valid: np.ndarray,
+               instances: np.ndarray, groups: np.ndarray, num_groups: int):
+        """Per candidate and group, how many of the group's points land on
+        their instance's pixels and how many land inside a neighbouring
+        image, summed over the views (arguments as :meth:`score`).
+
+        Returns:
+            tuple: ``hits`` and ``inside``, (C, G) each.
+        """
         num = points.shape[0]
         cells = (np.arange(num)[:, None] * num_groups + groups[None]).ravel()
         hits = np.zeros(num * num_groups)
@@ -107,11 +128,8 @@ class ReprojectionConsistency:
                                           ).ravel()[ok])
             hits += np.bincount(cells, hit, num * num_groups)
             inside += np.bincount(cells, ok, num * num_groups)
-        size = np.bincount(groups, minlength=num_groups)
-        hits = hits.reshape(num, num_groups)
-        inside = inside.reshape(num, num_groups)
-        enough = inside >= min_inside * size[None]
-        return np.where(enough, hits / np.maximum(inside, 1), 0.0)
+        return (hits.reshape(num, num_groups),
+                inside.reshape(num, num_groups))
 
 
 def _subset(groups: np.ndarray, num_groups: int, max_rays: int):
@@ -137,41 +155,60 @@ def _best(candidates: np.ndarray, score: np.ndarray) -> np.ndarray:
 def slope_lifts(ground: GroundModel, origins: np.ndarray,
                 directions: np.ndarray, slopes: np.ndarray,
                 iterations: int = 2) -> np.ndarray:
-    """How far the ground tilted across the drive (``z += s y``) rises
-    under each ray: ``s`` times the lateral coordinate ``y`` of the ray's
-    hit, found by casting again onto the tilted ground (``iterations``
-    times; the hit moves little for slopes of a few per cent).
+    """How far the ground tilted across the drive rises under each ray:
+    the slope of the ray's side times the lateral coordinate ``y`` of its
+    hit (``z += s y``), found by casting again onto the tilted ground
+    (``iterations`` times; the hit moves little for slopes of a few per
+    cent).
 
     Args:
         ground (GroundModel): the frame's ground model.
         origins (ndarray): (R, 3) ray origins, ego frame, metres.
         directions (ndarray): (R, 3) unit directions.
         slopes (ndarray): (C,) candidate cross slopes (rise per metre to
-            the left).
+            the left), or (C, 2) one per side: to the right of the ego
+            (``y < 0``) and to its left, so that a road can fall away on
+            both sides (a crown).
         iterations (int): casts onto the tilted ground.
 
     Returns:
         ndarray: (C, R) rises, metres (those of the last hit where a ray
         misses the tilted ground).
     """
+    slopes = np.asarray(slopes, np.float64)
+    if slopes.ndim == 1:
+        slopes = np.repeat(slopes[:, None], 2, 1)
     points, hit = ground.cast(origins, directions, np.zeros(1))
     lateral = np.where(hit[0], points[0, :, 1], 0.0)[None]
     lateral = np.repeat(lateral, len(slopes), 0)
+
+    def rise(y):
+        return np.where(y < 0, slopes[:, :1], slopes[:, 1:]) * y
+
     for _ in range(iterations):
-        points, hit = ground.cast(origins, directions,
-                                  slopes[:, None] * lateral)
+        points, hit = ground.cast(origins, directions, rise(lateral))
         lateral = np.where(hit, points[..., 1], lateral)
-    return slopes[:, None] * lateral
+    return rise(lateral)
 
 
 def search_cross_slope(ground: GroundModel, origins: np.ndarray,
                        directions: np.ndarray, instances: np.ndarray,
                        views: ReprojectionConsistency, slopes: np.ndarray,
-                       prior_weight: float, max_rays: int) -> float:
+                       prior_weight: float, max_rays: int,
+                       sides: int = 1) -> np.ndarray:
     """The frame's cross slope: the candidate whose tilted ground makes
     the instances' points most consistent with the neighbours' labels (the
     mean over the instances the neighbours see), less ``prior_weight``
-    per unit of |slope|; 0 where nothing is seen.
+    per unit of |slope|; 0 where nothing is seen. With ``sides=2`` each
+    side of the ego gets its own slope, scored on the instances' rays that
+    meet the untilted ground on that side (a ray's rise depends only on its
+    own side's slope, so both are found in one pass over the candidates).
+
+    Two slopes that make a trough (both sides rising away from the ego:
+    the left one above the right one) give way to the single slope: roads
+    are crowned or tilted, and a trough is how two slopes, searched before
+    the instances' elevations, would take the height of an instance raised
+    above the ground model (a crossing on a crest ahead).
 
     Args:
         ground (GroundModel): the frame's ground model.
@@ -184,22 +221,45 @@ def search_cross_slope(ground: GroundModel, origins: np.ndarray,
         prior_weight (float): mean consistency given up per unit of
             |slope|.
         max_rays (int): rays per instance used.
+        sides (int): 1 (one slope) or 2 (one per side).
 
     Returns:
-        float: the slope.
+        ndarray: (2,) the slopes to the right of the ego (``y < 0``) and to
+        its left (equal with ``sides=1``).
     """
+    if sides not in (1, 2):
+        raise ValueError(f'sides must be 1 or 2, got {sides}')
     ids, groups = np.unique(instances, return_inverse=True)
     if not len(ids) or not views:
-        return 0.0
+        return np.zeros(2)
     index = _subset(groups, len(ids), max_rays)
     o, d, g = origins[index], directions[index], groups[index]
     points, valid = ground.cast(o, d, slope_lifts(ground, o, d, slopes))
-    score = views.score(points, valid, instances[index], g, len(ids))
-    seen = score.max(axis=0) > 0
-    if not seen.any():
-        return 0.0
-    total = score[:, seen].mean(axis=1) - prior_weight * np.abs(slopes)
-    return float(_best(slopes[:, None], total[:, None])[0])
+    # the instances' halves on either side of the ego (one half for sides=1)
+    flat, hit = ground.cast(o, d, np.zeros(1))
+    left = (hit[0] & (flat[0, :, 1] >= 0)).astype(int) * (sides - 1)
+    pairs, keys = np.unique(g * 2 + left, return_inverse=True)
+    hits, inside = views.counts(points, valid, instances[index], keys,
+                                len(pairs))
+
+    def best_of(score, mine):
+        mine = mine & (score.max(axis=0) > 0)
+        if not mine.any():
+            return 0.0
+        total = score[:, mine].mean(axis=1) - prior_weight * np.abs(slopes)
+        return float(_best(slopes[:, None], total[:, None])[0])
+
+    whole = np.stack([np.bincount(pairs // 2, row, len(ids))
+                      for row in np.concatenate([hits, inside])])
+    one = best_of(views.fractions(whole[:len(slopes)], whole[len(slopes):],
+                                  g, len(ids)), np.ones(len(ids), bool))
+    if sides == 1:
+        return np.array([one, one])
+    halves = views.fractions(hits, inside, keys, len(pairs))
+    right = best_of(halves, pairs % 2 == 0)
+    left = best_of(halves, pairs % 2 == 1)
+    # a trough (both sides rising away from the ego) is no road's profile
+    return np.array([right, left] if left <= right else [one, one])
 
 
 def search_elevations(ground: GroundModel, origins: np.ndarray,

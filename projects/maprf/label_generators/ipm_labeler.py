@@ -15,10 +15,11 @@ intersected with a ground model:
 
 Before the instances' elevations, the frame's ground is tilted across the
 drive (``z += s y``, ``y`` lateral in the ego frame) by the cross slope
-``s`` that is most consistent over all its instances: the poses give the
-roll of the lane the car is on, but a road can slope away from it (on the
-Argoverse 2 log adcf7d18 the ground under the far boundaries sits 0.4 m
-off the drive's ground).
+``s`` that is most consistent over its instances, one slope on each side
+of the ego by default: the poses give the roll of the lane the car is on,
+but a road can slope away from it (on the Argoverse 2 log adcf7d18 the
+ground under the far boundaries sits 0.4 m off the drive's ground), and a
+crowned road falls away on both sides.
 
 h_k is the elevation at which the instance's points, carried through the
 poses into the neighbouring frames (default -2 s and +2 s; where the ego
@@ -87,6 +88,10 @@ class IPMLabeler(BaseLabelGenerator):
         cross_slope_step (float): slope candidate spacing.
         cross_slope_prior (float): mean consistency given up per unit of
             |slope|.
+        cross_slope_sides (int): 2 (the default), one slope on each side
+            of the ego, each found from the instances' rays on its side (a
+            crowned road falls away on both sides), or 1, one slope across
+            the whole road.
         max_distance (float): points farther than this along their ray are
             dropped, metres.
         dilate (int): the neighbouring frames' instance masks are grown by
@@ -116,6 +121,7 @@ class IPMLabeler(BaseLabelGenerator):
                  cross_slope_range: float = 0.05,
                  cross_slope_step: float = 0.01,
                  cross_slope_prior: float = 0.5,
+                 cross_slope_sides: int = 2,
                  max_distance: float = 60.0,
                  dilate: int = 1,
                  min_baseline: float = 4.0,
@@ -143,6 +149,9 @@ class IPMLabeler(BaseLabelGenerator):
                             ('cross_slope_step', cross_slope_step)):
             if value <= 0:
                 raise ValueError(f'{name} must be > 0, got {value}')
+        if cross_slope_sides not in (1, 2):
+            raise ValueError(f'cross_slope_sides must be 1 or 2, got '
+                             f'{cross_slope_sides}')
         if dilate < 0 or num_points < 2:
             raise ValueError(f'dilate must be >= 0 and num_points >= 2, got '
                              f'{dilate} and {num_points}')
@@ -157,6 +166,7 @@ class IPMLabeler(BaseLabelGenerator):
         self.cross_slope_range = cross_slope_range
         self.cross_slope_step = cross_slope_step
         self.cross_slope_prior = cross_slope_prior
+        self.cross_slope_sides = cross_slope_sides
         self.max_distance = max_distance
         self.dilate = dilate
         self.min_baseline = float(min_baseline)
@@ -183,6 +193,7 @@ class IPMLabeler(BaseLabelGenerator):
             cross_slope_range=self.cross_slope_range,
             cross_slope_step=self.cross_slope_step,
             cross_slope_prior=self.cross_slope_prior,
+            cross_slope_sides=self.cross_slope_sides,
             max_distance=self.max_distance,
             dilate=self.dilate, min_baseline=self.min_baseline,
             accumulate=self.accumulate,
@@ -247,9 +258,10 @@ class IPMLabeler(BaseLabelGenerator):
             slope = search_cross_slope(
                 ground, rays.origins, rays.directions, rays.instances, views,
                 np.arange(-steps, steps + 1) * self.cross_slope_step,
-                self.cross_slope_prior, self.max_rays)
+                self.cross_slope_prior, self.max_rays,
+                self.cross_slope_sides)
             base = slope_lifts(ground, rays.origins, rays.directions,
-                               np.array([slope]))[0]
+                               slope[None])[0]
         if self.search_range == 0:
             return base
         coarse, fine = self._candidates()

@@ -8,13 +8,13 @@ from typing import Mapping, Sequence
 import numpy as np
 import torch
 
-from ..geometry import HeightField
-from .av2.replay import load_av2_log
-from .synthetic.create import GENERATOR
-from .synthetic.generator import SPLIT_IDS
-from .synthetic.scene import WorldSettings, build_scene
+from ..datasets.av2.replay import load_av2_log
+from ..datasets.synthetic.create import GENERATOR
+from ..datasets.synthetic.generator import SPLIT_IDS
+from ..datasets.synthetic.scene import WorldSettings, build_scene
+from ..geometry import HeightField, intersect_rays_height_field
 
-__all__ = ['scene_true_surface']
+__all__ = ['scene_true_surface', 'true_points']
 
 
 def _height_field(raster) -> HeightField:
@@ -62,3 +62,30 @@ def scene_true_surface(meta: Mapping, split: str, scene: str,
         return _height_field(load_av2_log(named[scene], settings).world.raster)
     raise ValueError(f'a data root made by {generator!r}: its true surface '
                      'is known only for synthetic and replay data roots')
+
+
+def true_points(origins: np.ndarray, directions: np.ndarray,
+                ego2global: np.ndarray, truth: HeightField,
+                max_distance: float = 60.0):
+    """Where a frame's rays meet the true surface.
+
+    Args:
+        origins (ndarray): (M, 3) ray origins, ego frame, metres.
+        directions (ndarray): (M, 3) unit directions, ego frame.
+        ego2global (ndarray): (4, 4) the frame's pose.
+        truth (HeightField): the scene's true ground, world frame
+            (:func:`scene_true_surface`).
+        max_distance (float): rays meet it within this distance, metres.
+
+    Returns:
+        tuple: ``points`` (M, 3) ego frame, metres (along the ray by the
+        distance found where it misses) and ``hit`` (M,) bool.
+    """
+    pose = np.asarray(ego2global, np.float64)
+    world_o = origins @ pose[:3, :3].T + pose[:3, 3]
+    world_d = directions @ pose[:3, :3].T
+    t, hit = intersect_rays_height_field(
+        torch.from_numpy(world_o), torch.from_numpy(world_d), truth,
+        max_distance, num_steps=128, num_refine=10)
+    t, hit = t.numpy(), hit.numpy()
+    return origins + directions * t[:, None], hit

@@ -3,10 +3,11 @@ instance against the frame's GT of its class, and per ray against the true
 surface."""
 import numpy as np
 
-from projects.maprf.evaluation.label_diagnosis import (distance_to_polylines,
-                                                       instance_lift_errors,
-                                                       offset_residuals,
-                                                       ray_lift_errors)
+from projects.maprf.analysis.label_diagnosis import (band_means,
+                                                     distance_to_polylines,
+                                                     instance_lift_errors,
+                                                     offset_residuals,
+                                                     ray_lift_errors)
 from projects.maprf.structures import MapJSONSample
 
 PC_RANGE = (-30.0, -15.0, -5.0, 30.0, 15.0, 3.0)
@@ -66,3 +67,12 @@ def test_offset_residuals_remove_one_median_per_group():
     np.testing.assert_allclose(offset_residuals(values, groups),
                                [0.0, 0.2, -0.2, -1.0, 0.0, 0.0, 1.0])
     assert offset_residuals(np.zeros(0), np.zeros(0, int)).shape == (0,)
+
+
+def test_band_means_split_by_position():
+    """Each band's mean of its own values only; an empty band is None; the
+    edges are half open (a value on an edge belongs to the band above)."""
+    values = np.array([1.0, 3.0, -2.0, 10.0, 5.0])
+    positions = np.array([-6.0, -5.0, 0.0, 4.0, 9.0])
+    edges = (-np.inf, -4.0, 0.0, 4.0, np.inf)
+    assert band_means(values, positions, edges) == [2.0, None, -2.0, 7.5]

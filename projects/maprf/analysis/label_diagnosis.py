@@ -11,7 +11,7 @@ import numpy as np
 from ..structures import MAP_CLASSES, MapJSONSample
 
 __all__ = ['distance_to_polylines', 'instance_lift_errors', 'ray_lift_errors',
-           'offset_residuals']
+           'offset_residuals', 'band_means']
 
 
 def distance_to_polylines(points: np.ndarray,
@@ -121,3 +121,26 @@ def offset_residuals(values: np.ndarray, groups: np.ndarray) -> np.ndarray:
     medians = np.array([np.median(part)
                         for part in np.split(values[order], ends)])
     return values - medians[index]
+
+
+def band_means(values: np.ndarray, positions: np.ndarray,
+               edges: Sequence[float]) -> list:
+    """The mean of the values whose positions fall in each band
+    ``[edges[i], edges[i + 1])``, e.g. the rays' signed height errors by the
+    lateral position of their true points.
+
+    Args:
+        values (ndarray): (K,) values.
+        positions (ndarray): (K,) the position of each, same units as
+            ``edges``.
+        edges (Sequence[float]): B + 1 increasing band edges (may be
+            infinite).
+
+    Returns:
+        list: B means (None for a band with no value).
+    """
+    out = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        inside = (positions >= lo) & (positions < hi)
+        out.append(float(values[inside].mean()) if inside.any() else None)
+    return out
