@@ -236,9 +236,11 @@ def search_cross_slope(ground: GroundModel, origins: np.ndarray,
     o, d, g = origins[index], directions[index], groups[index]
     points, valid = ground.cast(o, d, slope_lifts(ground, o, d, slopes))
     # the instances' halves on either side of the ego (one half for sides=1)
-    flat, hit = ground.cast(o, d, np.zeros(1))
-    left = (hit[0] & (flat[0, :, 1] >= 0)).astype(int) * (sides - 1)
-    pairs, keys = np.unique(g * 2 + left, return_inverse=True)
+    on_left = np.zeros(len(g), int)
+    if sides == 2:
+        flat, hit = ground.cast(o, d, np.zeros(1))
+        on_left = (hit[0] & (flat[0, :, 1] >= 0)).astype(int)
+    pairs, keys = np.unique(g * 2 + on_left, return_inverse=True)
     hits, inside = views.counts(points, valid, instances[index], keys,
                                 len(pairs))
 
