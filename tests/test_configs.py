@@ -14,12 +14,13 @@ from mmengine.optim import build_optim_wrapper
 from mmengine.registry import init_default_scope
 
 from projects.maprf.datasets.synthetic import WorldSettings
-from projects.maprf.engine.round_stages import make_ray_pools, train_nerf
 from projects.maprf.registry import (DATA_SAMPLERS, DATASETS, HOOKS,
                                      LABEL_GENERATORS, LOG_PROCESSORS,
                                      MATCHERS, METRICS, MODELS,
                                      PARAM_SCHEDULERS, TRANSFORMS,
                                      WEIGHT_INITIALIZERS)
+from projects.maprf.self_training import SelfTrainingSettings
+from projects.maprf.self_training.stages import train_nerf
 
 ALL_CONFIGS = sorted(
     glob.glob(osp.join(osp.dirname(__file__), '..', 'configs', '**', '*.py'),
@@ -83,12 +84,6 @@ def _model(cfg):
         with torch.device('meta'):
             _BUILT_MODELS[key] = MODELS.build(cfg)
     return _BUILT_MODELS[key]
-
-
-def _function_accepts(function, kwargs, given):
-    params = inspect.signature(function).parameters
-    assert set(kwargs) <= set(params) - set(given), (
-        function.__name__, set(kwargs) - set(params))
 
 
 @pytest.mark.parametrize('path', ALL_CONFIGS, ids=lambda p: osp.relpath(
@@ -175,11 +170,10 @@ def test_config_builds_the_components_it_names(path):
         assert type(matcher) is MATCHERS.get(spec['matcher']['type'])
         labeler = LABEL_GENERATORS.build(spec['labeler'])
         assert type(labeler) is LABEL_GENERATORS.get(spec['labeler']['type'])
-        _function_accepts(train_nerf, spec.get('nerf_train', {}),
-                          ('nerf', 'pools', 'conditions'))
-        rays = dict(spec.get('rays', {}))
-        rays['offsets'] = rays.pop('aux_offsets', None)
-        _function_accepts(make_ray_pools, rays, ('dataset', ))
+        # unknown settings raise; the field's optimizer and schedule build
+        settings = SelfTrainingSettings.from_config(spec)
+        assert train_nerf(nerf, {}, {}, settings.nerf_train,
+                          progress=False)['steps'] == 0
         done('self_training.nerf', 'self_training.matcher',
              'self_training.labeler')
     unchecked = [p for p in _type_paths(cfg) if not any(
@@ -234,7 +228,7 @@ def test_maprf_configs_name_their_rounds(path):
     cfg = Config.fromfile(path)
     hook = HOOKS.build(cfg.custom_hooks[0])
     assert type(hook).__name__ == 'SelfTrainingHook'
-    assert cfg.train_cfg.max_epochs == hook.last_epoch(hook.rounds)
+    assert cfg.train_cfg.max_epochs == hook.schedule.total_epochs
     spec = cfg.self_training
     assert MATCHERS.get(spec.matcher['type']) is not None
     assert LABEL_GENERATORS.get(spec.labeler['type']) is not None

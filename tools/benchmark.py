@@ -88,6 +88,7 @@ rows, forward and backward) timed in the same run; 1 would mean no
 overhead at all for sampling, neighbour search, gathering and rendering.
 """
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -179,11 +180,9 @@ def bench_eval(args):
 def bench_render(args):
     import cv2
 
-    from projects.maprf.datasets.converters import (frame_elements,
-                                                    load_rig,
+    from projects.maprf.datasets.converters import (frame_elements, load_rig,
                                                     nearby_elements,
-                                                    project_labels,
-                                                    scale_rig)
+                                                    project_labels, scale_rig)
     from projects.maprf.datasets.synthetic import WorldSettings, build_scene
     from projects.maprf.datasets.synthetic.renderer import Renderer
     settings = WorldSettings(frames=max(args.frames, 20))
@@ -599,30 +598,28 @@ def _nerf_scene(args, root):
     from).
 
     Returns:
-        tuple: ``spec`` (the self_training section), ``nerf``, ``frames``
-        (samples), ``pools`` (token -> LabelledRays) and ``conditions``
-        (MapPrediction per frame, in frame order).
+        tuple: ``spec`` (the :class:`SelfTrainingSettings`), ``nerf``,
+        ``frames`` (samples), ``pools`` (token -> LabelledRays) and
+        ``conditions`` (MapPrediction per frame, in frame order).
     """
     from mmengine.config import Config
 
     from projects.maprf.datasets import BaseMapDataset
     from projects.maprf.datasets.synthetic import (WorldSettings,
                                                    create_synthetic)
-    from projects.maprf.engine.round_stages import make_ray_pools
     from projects.maprf.registry import MODELS
+    from projects.maprf.self_training import SelfTrainingSettings
+    from projects.maprf.self_training.stages import make_ray_pools
     from projects.maprf.structures import MapPrediction, load_map_json
-    spec = Config.fromfile(args.self_training).self_training
+    spec = SelfTrainingSettings.from_config(
+        Config.fromfile(args.self_training).self_training)
     torch.manual_seed(args.seed)
-    nerf = MODELS.build(dict(spec.nerf.to_dict(), instance_dims=64))
-    rays_cfg = spec.get('rays', {})
+    nerf = MODELS.build(dict(spec.nerf, instance_dims=64))
     rng = np.random.default_rng(args.seed)
     create_synthetic(root, WorldSettings(frames=args.frames),
                      dict(train=1), seed=args.seed, progress=False)
     dataset = BaseMapDataset(root, 'infos/train.json', load_images=False)
-    pools = dict(make_ray_pools(
-        dataset, rays_cfg.get('aux_offsets', [-2.0, 2.0]),
-        rays_cfg.get('labelled', 1024), rays_cfg.get('background', 1024),
-        progress=False, min_baseline=rays_cfg.get('min_baseline', 0.0)))
+    pools = dict(make_ray_pools(dataset, spec.rays, progress=False))
     frames = [dataset[i] for i in range(len(dataset))]
     gt = load_map_json(f'{root}/gt/train.json')
     conditions = [MapPrediction(
@@ -643,7 +640,7 @@ class _NerfSteps:
         spec, self.nerf, frames, self.pools, conditions = _nerf_scene(
             args, root)
         self.conditions = {f['token']: c for f, c in zip(frames, conditions)}
-        self.batch_frames = spec.nerf_train.get('batch_frames', 8)
+        self.settings = spec.nerf_train
         self.governor = None if args.no_governor else ThreadGovernor()
 
     def time(self, iters):
@@ -654,12 +651,13 @@ class _NerfSteps:
             (all threads of this process) and ``threads`` (torch's thread
             count at the end).
         """
-        from projects.maprf.engine.round_stages import train_nerf
-        per_epoch = math.ceil(len(self.pools) / self.batch_frames)
+        from projects.maprf.self_training.stages import train_nerf
+        per_epoch = math.ceil(len(self.pools) / self.settings.batch_frames)
         cpu = sum(os.times()[:2])
         start = time.perf_counter()
         train_nerf(self.nerf, self.pools, self.conditions,
-                   epochs=iters / per_epoch, batch_frames=self.batch_frames,
+                   dataclasses.replace(self.settings,
+                                       epochs=iters / per_epoch),
                    progress=False, governor=self.governor)
         return dict(
             seconds_per_iter=round((time.perf_counter() - start) / iters, 4),
@@ -671,18 +669,20 @@ class _NerfSteps:
 def bench_nerf(args):
     import tempfile
 
-    from projects.maprf.engine.round_stages import ray_batch, training_step
+    from mmengine.optim import OptimWrapper
+
     from projects.maprf.models.mc_nerf import sample_near_points
+    from projects.maprf.self_training.stages import ray_batch, training_step
     from projects.maprf.structures import LabelledRays
     with tempfile.TemporaryDirectory() as root:
         spec, nerf, frames, pools, conditions = _nerf_scene(args, root)
-    batch_frames = spec.nerf_train.get('batch_frames', 8)
+    batch_frames = spec.nerf_train.batch_frames
     figures = dict(benchmark='nerf', self_training=args.self_training,
                    frames=args.frames, batch_frames=batch_frames,
                    threads=torch.get_num_threads())
     batches = [list(range(i, min(i + batch_frames, len(frames))))
                for i in range(0, len(frames), batch_frames)]
-    optimizer = torch.optim.AdamW(nerf.parameters(), lr=1e-4)
+    optimizer = OptimWrapper(torch.optim.AdamW(nerf.parameters(), lr=1e-4))
     flops, bare, rays_trained, seconds = 0, 0.0, 0, 0.0
     for repeat in range(2):  # the first pass warms up
         for batch in batches:

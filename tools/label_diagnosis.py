@@ -57,9 +57,9 @@ from tqdm import tqdm
 from projects.maprf.analysis import (band_means, instance_lift_errors,
                                      offset_residuals, ray_lift_errors,
                                      scene_true_surface, true_points)
-from projects.maprf.datasets import BaseMapDataset
+from projects.maprf.datasets import BaseMapDataset, dataset_scenes
 from projects.maprf.evaluation import chamfer_ap
-from projects.maprf.label_generators import dataset_scenes, fit_instances
+from projects.maprf.label_generators import fit_instances
 from projects.maprf.registry import LABEL_GENERATORS
 from projects.maprf.structures import (MAP_CLASSES, MapElements, MapJSONSample,
                                        load_map_json)

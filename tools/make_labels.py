@@ -7,8 +7,9 @@
         --out LABELS.json
     python tools/make_labels.py nerf --config MAP_CONFIG
         --checkpoint MAP_CKPT --out LABELS.json [--matcher NAME]
-        [--aux-offsets -2 2] [--self-training FILE] [--round R]
-        [--device cpu] [--cfg-options KEY=VALUE ...]
+        [--previous-labels LABELS0.json] [--aux-offsets -2 2]
+        [--self-training FILE] [--round R] [--device cpu]
+        [--cfg-options KEY=VALUE ...]
 
 ``ipm``: weak labels by inverse perspective mapping (IPMLabeler; paper,
 Sec. III-A). Only the 2D labels, calibration and poses are read: the GT
@@ -26,16 +27,18 @@ resumes where it stopped (with the same settings). Label quality:
 ``nerf``: NeRF pseudo labels, one self-training round outside the runner
 (:class:`SelfTrainingRound`): the map model of MAP_CONFIG with MAP_CKPT
 predicts the training split of MAP_CONFIG's training dataset, the matcher
-keeps the predictions that condition the MC-NeRF, the MC-NeRF is trained
-over the split, and NeRFLabeler writes the pseudo labels. The components
-come from MAP_CONFIG's ``self_training`` section, or, where it has none,
-from ``--self-training`` (default
-``configs/_base_/self_training/mc_nerf_cpu.py``); ``--cfg-options`` applies
-last. Each stage's output is kept in ``LABELS.json.round/`` and reused by a
-run with the same settings; the 3D GT is never read. Started as several
-processes at once (``RANK`` / ``WORLD_SIZE``, e.g. by torchrun, or Slurm's
-variables), rank 0 runs the first stages and every process labels its share
-of the scenes. See docs/self_training.md.
+keeps the predictions that condition the MC-NeRF (a matcher that compares
+them with the label set the model was trained on, HierarchicalMatcher,
+reads ``--previous-labels``, which must be a weak label set), the MC-NeRF
+is trained over the split, and NeRFLabeler writes the pseudo labels. The
+components come from MAP_CONFIG's ``self_training`` section, or, where it
+has none, from ``--self-training`` (default
+``configs/_base_/self_training/mc_nerf_cpu.py``); ``--cfg-options``
+applies last. Each stage's output is kept in ``LABELS.json.round/`` and
+reused by a run with the same settings; the 3D GT is never read. Started
+as several processes at once (``RANK`` / ``WORLD_SIZE``, e.g. by torchrun,
+or Slurm's variables), rank 0 runs the first stages and every process
+labels its share of the scenes. See docs/self_training.md.
 """
 import argparse
 import glob
@@ -47,9 +50,9 @@ from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
 
 from projects.maprf.datasets import BaseMapDataset
-from projects.maprf.engine import SelfTrainingRound, with_self_training
 from projects.maprf.label_generators import write_label_set
 from projects.maprf.registry import LABEL_GENERATORS
+from projects.maprf.self_training import SelfTrainingRound, with_self_training
 from projects.maprf.utils import ThreadGovernor, process_rank
 
 SELF_TRAINING = osp.normpath(osp.join(
@@ -91,6 +94,9 @@ def parse_args(argv=None):
     nerf.add_argument('--matcher', help='a MATCHERS type, e.g. '
                       'MapToRayMatcher, HierarchicalMatcher, '
                       'ConfidenceNMSMatcher (its default settings)')
+    nerf.add_argument('--previous-labels',
+                      help='the label set the map model was trained on, for '
+                      'a matcher that compares with it (HierarchicalMatcher)')
     nerf.add_argument('--aux-offsets', type=float, nargs='*',
                       help='auxiliary frame offsets, seconds (none: no '
                       'auxiliary frames)')
@@ -127,10 +133,11 @@ def main_nerf(args):
         cfg = round_config(args)
         init_default_scope(cfg.get('default_scope', 'maprf'))
         rank, world_size = process_rank()
-        report = SelfTrainingRound(cfg, args.checkpoint, args.out,
-                                   args.round, args.device,
-                                   not args.quiet, rank, world_size,
-                                   ThreadGovernor()).run()
+        report = SelfTrainingRound(
+            cfg, args.checkpoint, args.out,
+            previous_labels=args.previous_labels, round_index=args.round,
+            device=args.device, progress=not args.quiet, rank=rank,
+            world_size=world_size, governor=ThreadGovernor()).run()
     except (TypeError, KeyError, ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     print(json.dumps(report))

@@ -38,10 +38,9 @@ import numpy as np
 from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
 
-from projects.maprf.engine import SelfTrainingRound, with_self_training
-from projects.maprf.structures import (MAP_CLASSES, MapElements,
-                                       MapJSONSample, MapPrediction,
-                                       dump_map_json,
+from projects.maprf.self_training import SelfTrainingRound, with_self_training
+from projects.maprf.structures import (MAP_CLASSES, MapElements, MapJSONSample,
+                                       MapPrediction, dump_map_json,
                                        dump_predictions, load_map_json,
                                        load_predictions)
 from projects.maprf.utils import ThreadGovernor

@@ -21,10 +21,9 @@ import sys
 
 import numpy as np
 
-from projects.maprf.datasets import BaseMapDataset
+from projects.maprf.datasets import (BaseMapDataset, dataset_scenes,
+                                     frames_at_offsets)
 from projects.maprf.geometry import segment_plane_angles
-from projects.maprf.label_generators import (dataset_scenes,
-                                             frames_at_offsets)
 from projects.maprf.structures import MapJSONError, load_map_json
 from projects.maprf.utils import dump_json_atomic
 

@@ -21,7 +21,7 @@ import sys
 import torch
 
 from projects.maprf.datasets import BaseMapDataset
-from projects.maprf.engine import load_round
+from projects.maprf.self_training import load_round
 from projects.maprf.structures import load_map_json
 from projects.maprf.visualization import (draw_frame, draw_label_comparison,
                                           draw_rendered_semantics)

@@ -11,12 +11,13 @@ from .registry import SCOPE
 compat.apply_patches()
 
 from . import (datasets, engine, evaluation, geometry,  # noqa: E402
-               label_generators, matchers, models, structures,
-               visualization)
+               label_generators, matchers, models, self_training,
+               structures, visualization)
 
 engine.make_checkpoint_writes_atomic()
 
 __all__ = [
     'SCOPE', 'compat', 'datasets', 'engine', 'evaluation', 'geometry',
-    'label_generators', 'matchers', 'models', 'structures', 'visualization'
+    'label_generators', 'matchers', 'models', 'self_training', 'structures',
+    'visualization'
 ]

@@ -3,13 +3,12 @@ misplaced along its own rays is moved back by the auxiliary frames, an
 instance no prediction explains keeps its IPM labels, and the options."""
 import numpy as np
 import pytest
+from test_multi_view_fit import ACROSS, ALONG_RAYS, _frame, _line
 
-from projects.maprf.label_generators import SceneFrames
+from projects.maprf.datasets import SceneFrames
 from projects.maprf.registry import LABEL_GENERATORS
 from projects.maprf.structures import (InstanceMatches, MapElements,
                                        MapPrediction)
-
-from test_multi_view_fit import ACROSS, ALONG_RAYS, _frame, _line
 
 ALONG = _line([6, -3, 0.0], [28, -3, 0.0], 3000)  # along the drive
 XS = (0.0, -10.0, 8.0)

@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 import torch
 
+from projects.maprf.datasets import SceneFrames
 from projects.maprf.geometry import project_points
-from projects.maprf.label_generators import NeRFLabeler, SceneFrames
+from projects.maprf.label_generators import NeRFLabeler
 from projects.maprf.registry import LABEL_GENERATORS
-from projects.maprf.structures import (NO_CLASS, InstanceMatches,
-                                       MapElements, MapPrediction,
-                                       RayRenderings, resample_polylines)
+from projects.maprf.structures import (NO_CLASS, InstanceMatches, MapElements,
+                                       MapPrediction, RayRenderings,
+                                       resample_polylines)
 
 K = np.array([[60.0, 0.0, 48.0], [0.0, 60.0, 36.0], [0.0, 0.0, 1.0]])
 CAM2EGO = np.eye(4)

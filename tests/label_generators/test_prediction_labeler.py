@@ -2,13 +2,12 @@
 labels unchanged; the others do not."""
 import numpy as np
 import pytest
+from test_nerf_labeler import OneFrame
 
-from projects.maprf.label_generators import SceneFrames
+from projects.maprf.datasets import SceneFrames
 from projects.maprf.registry import LABEL_GENERATORS
 from projects.maprf.structures import (InstanceMatches, MapElements,
                                        MapPrediction, resample_polylines)
-
-from test_nerf_labeler import OneFrame
 
 
 def test_kept_predictions_become_the_labels():

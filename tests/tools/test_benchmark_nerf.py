@@ -13,9 +13,10 @@ import pytest
 import torch
 from mmengine.config import Config
 
-from projects.maprf.engine.round_stages import nerf_training
-from projects.maprf.structures import (LabelledRays, MapElements,
-                                       MapPrediction)
+from projects.maprf.self_training import (NeRFTrainSettings,
+                                          SelfTrainingSettings)
+from projects.maprf.self_training.stages import nerf_training
+from projects.maprf.structures import LabelledRays, MapElements, MapPrediction
 
 
 def _figures(repo_root, *args):
@@ -36,7 +37,8 @@ def _rounded_ratio(a, b, digits):
 def test_nerf_benchmark_prints_one_json_line(repo_root):
     figures = _figures(repo_root, 'nerf', '--frames', '20')
     assert figures['benchmark'] == 'nerf' and figures['frames'] == 20
-    spec = Config.fromfile(figures['self_training']).self_training
+    spec = SelfTrainingSettings.from_config(
+        Config.fromfile(figures['self_training']).self_training)
     assert figures['self_training'].endswith(os.path.join(
         'self_training', 'mc_nerf_cpu.py'))  # the default, the CPU section
     assert figures['batch_frames'] == spec.nerf_train.batch_frames
@@ -114,8 +116,8 @@ def test_busy_nerf_steps_are_the_iterations_asked_for(
     monkeypatch.setattr(nerf_training, 'training_step', step)
     tokens = [f's/{i:03d}' for i in range(frames)]
     loop = object.__new__(benchmark._NerfSteps)  # no scene, no field
-    loop.nerf, loop.governor, loop.batch_frames = (_Field(), Governor(),
-                                                   batch_frames)
+    loop.nerf, loop.governor = _Field(), Governor()
+    loop.settings = NeRFTrainSettings(batch_frames=batch_frames)
     loop.pools = {t: LabelledRays(np.zeros((1, 3)), [[1.0, 0.0, 0.0]], [0],
                                   [1], [0], [[0, 0]], [0], [t])
                   for t in tokens}

@@ -90,10 +90,15 @@ def test_errors(repo_root, round_inputs, tmp_path):
     proc = run(repo_root, root, str(tmp_path / 'missing.pth'),
                str(tmp_path / 'x.json'))
     assert proc.returncode != 0 and 'missing.pth' in proc.stderr
+    # the hierarchical matcher needs the previous label set: asked for,
+    # never taken from the config's training set; a missing one is named
     proc = run(repo_root, root, checkpoint, str(tmp_path / 'x.json'),
                '--matcher', 'HierarchicalMatcher')
-    # the hierarchical matcher needs the previous label set, which this
-    # data root does not have yet
+    assert proc.returncode != 0
+    assert 'give the round its previous_labels' in proc.stderr
+    proc = run(repo_root, root, checkpoint, str(tmp_path / 'x.json'),
+               '--matcher', 'HierarchicalMatcher', '--previous-labels',
+               f'{root}/labels/ipm.json')
     assert proc.returncode != 0
     assert 'labels/ipm.json' in proc.stderr
 

@@ -8,5 +8,5 @@ self_training = dict(
     nerf=dict(encoding=dict(bands=64, min_wavelength=1.0,
                             max_wavelength=1e4),
               max_offset=1.0),  # F1 free to move the points (Eq. 3)
-    nerf_train=dict(epochs=2.0, batch_frames=24, lr=4.5e-4),
+    nerf_train=dict(epochs=2.0, batch_frames=24, optimizer=dict(lr=4.5e-4)),
     labeler=dict(max_rays=None))

@@ -1,19 +1,14 @@
 """Runner-level pieces of MapRF: atomic checkpoint writes, making a
-config's label set on first use, and self-training (one round, the hook
-that runs all rounds, the report)."""
+config's label set on first use, and the CPU thread governor's hook
+(self-training has its own package, :mod:`projects.maprf.self_training`)."""
 from .atomic_checkpoints import (make_checkpoint_writes_atomic,
                                  save_checkpoint_atomic)
 from .atomic_local_backend import AtomicLocalBackend
-from .hooks import SelfTrainingHook, ThreadGovernorHook
+from .hooks import ThreadGovernorHook, runner_governor
 from .label_set_preparation import prepare_label_set
-from .self_training_report import (label_quality, load_report, val_scores,
-                                    write_report)
-from .self_training_round import (SelfTrainingRound, file_digest,
-                                  load_round, with_self_training)
 
 __all__ = [
-    'AtomicLocalBackend', 'make_checkpoint_writes_atomic',
-    'prepare_label_set', 'save_checkpoint_atomic', 'SelfTrainingRound',
-    'file_digest', 'load_round', 'with_self_training', 'SelfTrainingHook', 'ThreadGovernorHook',
-    'label_quality', 'load_report', 'val_scores', 'write_report'
+    'AtomicLocalBackend', 'ThreadGovernorHook',
+    'make_checkpoint_writes_atomic', 'prepare_label_set', 'runner_governor',
+    'save_checkpoint_atomic'
 ]

@@ -10,16 +10,15 @@ from .label_set_writer import (LabelSetWriter, label_set_provenance,
 from .multi_view_fit import InstanceViews, fit_offsets, support_costs
 from .multi_view_labeler import MultiViewLabeler
 from .nerf_labeler import NeRFLabeler
-from .prediction_labeler import PredictionLabeler
 from .polyline_fitting import (fit_instances, fit_polygon, fit_rectangle,
                                order_open, split_curves, voxel_centres)
-from .scene_frames import SceneFrames, dataset_scenes, frames_at_offsets
+from .prediction_labeler import PredictionLabeler
 
 __all__ = [
     'BaseLabelGenerator', 'GroundModel', 'InstanceViews', 'IPMLabeler',
     'LabelSetWriter', 'MultiViewLabeler', 'NeRFLabeler', 'fit_offsets',
-    'support_costs', 'PredictionLabeler', 'ReprojectionConsistency', 'SceneFrames',
-    'dataset_scenes', 'fit_instances', 'frames_at_offsets', 'fit_polygon', 'fit_rectangle',
+    'support_costs', 'PredictionLabeler', 'ReprojectionConsistency',
+    'fit_instances', 'fit_polygon', 'fit_rectangle',
     'label_set_provenance', 'order_open', 'search_elevations',
     'split_curves', 'voxel_centres', 'write_label_set'
 ]

@@ -5,8 +5,8 @@ from typing import Dict, Iterator, Optional, Sequence, Tuple
 
 from tqdm import tqdm
 
+from ..datasets.scene_frames import SceneFrames, dataset_scenes
 from ..structures import MapElements
-from .scene_frames import SceneFrames, dataset_scenes
 
 __all__ = ['BaseLabelGenerator']
 

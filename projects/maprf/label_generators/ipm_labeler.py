@@ -40,6 +40,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ..datasets.scene_frames import SceneFrames
 from ..geometry import HeightField
 from ..registry import LABEL_GENERATORS
 from ..structures import LabelledRays, MapElements
@@ -48,7 +49,6 @@ from .elevation_search import (ReprojectionConsistency, search_cross_slope,
                                search_elevations, slope_lifts)
 from .ground_model import GroundModel
 from .polyline_fitting import fit_instances
-from .scene_frames import SceneFrames
 from .trajectory_surface import trajectory_surface
 
 __all__ = ['IPMLabeler']

@@ -43,6 +43,7 @@ from typing import Dict, Optional, Sequence
 import numpy as np
 import torch
 
+from ..datasets.scene_frames import SceneFrames
 from ..registry import LABEL_GENERATORS
 from ..structures import (NO_INSTANCE, InstanceMatches, MapElements,
                           MapPrediction, clip_polyline, resample_polylines)
@@ -51,7 +52,6 @@ from .ipm_labeler import IPMLabeler
 from .multi_view_fit import (InstanceViews, fit_offsets, support_costs,
                              visible_points)
 from .polyline_fitting import fit_instances
-from .scene_frames import SceneFrames
 
 __all__ = ['MultiViewLabeler']
 

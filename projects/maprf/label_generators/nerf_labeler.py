@@ -38,13 +38,13 @@ from typing import Dict, Optional, Sequence
 import numpy as np
 import torch
 
+from ..datasets.scene_frames import SceneFrames
 from ..registry import LABEL_GENERATORS
 from ..structures import (NO_INSTANCE, InstanceMatches, LabelledRays,
                           MapElements, MapPrediction)
 from .base_label_generator import BaseLabelGenerator
 from .ipm_labeler import IPMLabeler
 from .polyline_fitting import fit_instances
-from .scene_frames import SceneFrames
 
 __all__ = ['NeRFLabeler']
 

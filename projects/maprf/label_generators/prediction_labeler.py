@@ -3,10 +3,10 @@ round's labels (self-training without the MC-NeRF; the paper's Table III,
 "w/o NeRF")."""
 from typing import Dict, Optional
 
+from ..datasets.scene_frames import SceneFrames
 from ..registry import LABEL_GENERATORS
 from ..structures import InstanceMatches, MapElements, MapPrediction
 from .base_label_generator import BaseLabelGenerator
-from .scene_frames import SceneFrames
 
 __all__ = ['PredictionLabeler']
 

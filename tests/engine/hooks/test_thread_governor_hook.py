@@ -9,7 +9,7 @@ import torch
 from mmengine.config import Config
 from mmengine.registry import init_default_scope
 
-from projects.maprf.engine.hooks.thread_governor_hook import runner_governor
+from projects.maprf.engine import runner_governor
 from projects.maprf.registry import HOOKS
 from fake_machine import FakeMachine
 

@@ -9,8 +9,9 @@ import torch
 from height_scene import CAMERAS, height_scene, wrong_height_prediction
 from mmengine.config import Config
 
-from projects.maprf.engine.round_stages import train_nerf
 from projects.maprf.registry import MODELS
+from projects.maprf.self_training import NeRFTrainSettings
+from projects.maprf.self_training.stages import train_nerf
 from projects.maprf.structures import MapElements, MapPrediction
 from projects.maprf.utils import ThreadGovernor
 
@@ -119,9 +120,10 @@ def test_recovers_a_known_height_from_multi_view_labels(repo_root,
 
     untrained = errors()
     assert np.median(untrained) > 0.1 and np.mean(untrained < 0.1) < 0.4
+    settings = NeRFTrainSettings.from_dict(
+        dict(spec.nerf_train.to_dict(), epochs=200))
     report = train_nerf(nerf, {'s/000': rays}, {'s/000': prediction},
-                        **dict(spec.nerf_train.to_dict(), epochs=200),
-                        progress=False, governor=governed_threads)
+                        settings, progress=False, governor=governed_threads)
     assert report['steps'] == 200
     trained = errors()
     assert np.median(trained) < 0.1, np.median(trained)

@@ -21,8 +21,8 @@ def _after(function):
 
 
 def _install():
-    from projects.maprf.engine import self_training_round as rounds
     from projects.maprf.label_generators import label_set_writer
+    from projects.maprf.self_training import self_training_round as rounds
     if KILL_AT == 'predict':
         rounds.predict_split = _after(rounds.predict_split)
     elif KILL_AT == 'nerf':

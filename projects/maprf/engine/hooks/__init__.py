@@ -1,6 +1,5 @@
-"""MapRF's runner hooks: the self-training rounds and the CPU thread
-governor."""
-from .self_training_hook import SelfTrainingHook
-from .thread_governor_hook import ThreadGovernorHook
+"""MapRF's runner hooks: the CPU thread governor (the self-training hook is
+in :mod:`projects.maprf.self_training`)."""
+from .thread_governor_hook import ThreadGovernorHook, runner_governor
 
-__all__ = ['SelfTrainingHook', 'ThreadGovernorHook']
+__all__ = ['ThreadGovernorHook', 'runner_governor']

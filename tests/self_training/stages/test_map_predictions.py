@@ -7,11 +7,11 @@ import torch
 from mmengine.config import Config
 
 from projects.maprf.datasets.converters import load_rig
-from projects.maprf.engine.round_stages import predict_with_features
 from projects.maprf.registry import MODELS
+from projects.maprf.self_training.stages import predict_with_features
 from projects.maprf.structures import MapSample
 
-CONFIGS = osp.join(osp.dirname(__file__), '..', '..', 'configs')
+CONFIGS = osp.join(osp.dirname(__file__), '..', '..', '..', 'configs')
 
 
 def test_features_are_the_decoding_queries_states():

@@ -1,6 +1,8 @@
 """Training the MC-NeRF over a whole split (one generalisable field, its
-own loop and optimizer; the map model is not involved: its predictions
-are fixed inputs), and saving and loading its weights safely."""
+own loop through mmengine's optimizer wrapper and parameter schedulers;
+the map model is not involved: its predictions are fixed inputs), and
+saving and loading its weights safely."""
+import copy
 import math
 import os.path as osp
 import pickle
@@ -9,11 +11,14 @@ from typing import Dict, Optional, Sequence
 
 import numpy as np
 import torch
+from mmengine.optim import build_optim_wrapper
 from tqdm import tqdm
 
 from ...compat import safe_torch_load
+from ...registry import PARAM_SCHEDULERS
 from ...structures import NO_CLASS, LabelledRays, MapPrediction
 from ...utils import ThreadGovernor, atomic_write, governed
+from ..settings import NeRFTrainSettings
 
 __all__ = ['ray_batch', 'training_step', 'train_nerf', 'save_nerf',
            'load_nerf']
@@ -55,13 +60,13 @@ def ray_batch(pools: Sequence[LabelledRays], device=None) -> dict:
                 images=tensor(images, torch.long))
 
 
-def training_step(nerf, optimizer, rays: dict,
+def training_step(nerf, optim_wrapper, rays: dict,
                   conditions: Sequence[MapPrediction]) -> float:
     """One optimisation step of the field on a batch of frames.
 
     Args:
         nerf (MCNeRF): the field.
-        optimizer (Optimizer): its optimizer.
+        optim_wrapper (OptimWrapper): its optimizer (mmengine's wrapper).
         rays (dict): the frames' rays (:func:`ray_batch`).
         conditions (Sequence[MapPrediction]): the frames' kept predictions,
             in batch order.
@@ -74,9 +79,7 @@ def training_step(nerf, optimizer, rays: dict,
                              rays['frames'], points)
     loss = sum(nerf.loss(renderings, rays['classes'], rays['instances'],
                          rays['images']).values())
-    optimizer.zero_grad()
-    loss.backward()
-    optimizer.step()
+    optim_wrapper.update_params(loss)
     return loss.item()
 
 
@@ -87,19 +90,28 @@ def _draw(pool: LabelledRays, count: Optional[int],
     return pool.select(np.sort(rng.choice(len(pool), count, replace=False)))
 
 
+def _optimizer(nerf, settings: NeRFTrainSettings, steps: int):
+    """The field's optimizer wrapper and its schedule over ``steps``."""
+    wrapper = build_optim_wrapper(nerf, dict(
+        type='OptimWrapper', optimizer=copy.deepcopy(settings.optimizer)))
+    schedule = PARAM_SCHEDULERS.build(dict(
+        copy.deepcopy(settings.scheduler), optimizer=wrapper, begin=0,
+        end=max(steps, 1), by_epoch=False))
+    return wrapper, schedule
+
+
 def train_nerf(nerf, pools: Dict[str, LabelledRays],
-               conditions: Dict[str, MapPrediction], epochs: float = 1.0,
-               batch_frames: int = 8, rays_per_frame: Optional[int] = None,
-               lr: float = 4.5e-4, weight_decay: float = 0.01,
-               min_lr_ratio: float = 0.01, background: bool = True,
-               seed: int = 0, progress: bool = True,
+               conditions: Dict[str, MapPrediction],
+               settings: Optional[NeRFTrainSettings] = None,
+               progress: bool = True,
                governor: Optional[ThreadGovernor] = None) -> dict:
     """Trains the MC-NeRF on every frame of a split that has conditions.
 
     Each step takes ``batch_frames`` frames (shuffled, epoch after epoch),
     their neural points (from their kept predictions) and
-    ``rays_per_frame`` rays drawn from each frame's pool; AdamW with a
-    cosine decay of the learning rate per step.
+    ``rays_per_frame`` rays drawn from each frame's pool, through
+    mmengine's ``OptimWrapper`` with the settings' optimizer and parameter
+    scheduler (stepped per step).
 
     Args:
         nerf (MCNeRF): the field, trained in place.
@@ -108,16 +120,8 @@ def train_nerf(nerf, pools: Dict[str, LabelledRays],
         conditions (dict): token -> the frame's kept predictions (with
             instance features); frames without any are skipped (their rays
             meet no neural point).
-        epochs (float): passes over the frames (a fraction allowed).
-        batch_frames (int): frames per step.
-        rays_per_frame (int, optional): rays drawn per frame and step
-            (None: the whole pool).
-        lr (float): the peak learning rate.
-        weight_decay (float): AdamW weight decay.
-        min_lr_ratio (float): the last step's learning rate over ``lr``.
-        background (bool): use the pools' background rays (False: only
-            the labelled ones, for comparison).
-        seed (int): the shuffling and drawing seed.
+        settings (NeRFTrainSettings, optional): epochs, batch, rays, seed,
+            optimizer and schedule (default: the defaults).
         progress (bool): show a progress bar.
         governor (ThreadGovernor, optional): stepped before each step.
 
@@ -127,21 +131,21 @@ def train_nerf(nerf, pools: Dict[str, LabelledRays],
         (mean of the first and last tenth of the steps) and ``losses``
         (per step).
     """
+    settings = settings or NeRFTrainSettings()
+    batch_frames = settings.batch_frames
     tokens = [t for t in pools
               if t in conditions and len(conditions[t].elements)]
     skipped = len(pools) - len(tokens)
-    if not background:
+    if not settings.background:
         pools = {t: pools[t].select(pools[t].classes != NO_CLASS)
                  for t in tokens}
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(settings.seed)
     per_epoch = math.ceil(len(tokens) / batch_frames)
     # rounded first: (29 / 7) * 7 is 29.000000000000004, which ceil
     # would make 30 steps instead of 29
-    steps = max(1, math.ceil(round(epochs * per_epoch, 9))) if tokens else 0
-    optimizer = torch.optim.AdamW(nerf.parameters(), lr=lr,
-                                  weight_decay=weight_decay)
-    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(
-        optimizer, max(steps, 1), eta_min=lr * min_lr_ratio)
+    steps = (max(1, math.ceil(round(settings.epochs * per_epoch, 9)))
+             if tokens else 0)
+    optimizer, schedule = _optimizer(nerf, settings, steps)
     nerf.train()
     losses, rays_seen = [], 0
     order = []
@@ -151,7 +155,7 @@ def train_nerf(nerf, pools: Dict[str, LabelledRays],
         if len(order) < batch_frames:
             order += [tokens[i] for i in rng.permutation(len(tokens))]
         batch, order = order[:batch_frames], order[batch_frames:]
-        rays = ray_batch([_draw(pools[t], rays_per_frame, rng)
+        rays = ray_batch([_draw(pools[t], settings.rays_per_frame, rng)
                           for t in batch], nerf.device)
         losses.append(training_step(nerf, optimizer, rays,
                                     [conditions[t] for t in batch]))

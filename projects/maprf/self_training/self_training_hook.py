@@ -30,13 +30,14 @@ from mmengine.hooks import Hook
 from mmengine.logging import MMLogger, print_log
 from mmengine.model import is_model_wrapper
 
-from ...registry import HOOKS
-from ...utils import process_rank, read_image, wait_until
-from ..self_training_report import (label_quality, load_report,
-                                    val_scores, write_report)
-from ..round_pictures import draw_round_sample
-from ..self_training_round import SelfTrainingRound
-from .thread_governor_hook import runner_governor
+from ..engine import runner_governor
+from ..registry import HOOKS
+from ..utils import process_rank, read_image, wait_until
+from .round_pictures import draw_round_sample
+from .round_schedule import RoundSchedule
+from .self_training_report import (label_quality, load_report, val_scores,
+                                   write_report)
+from .self_training_round import SelfTrainingRound
 
 __all__ = ['SelfTrainingHook']
 
@@ -47,8 +48,10 @@ class SelfTrainingHook(Hook):
 
     The config's ``train_cfg.max_epochs`` must be ``first_epochs +
     rounds * round_epochs`` and validation must run at the end of every
-    round (``val_interval`` dividing each round's last epoch). The round's
-    components come from the config's ``self_training`` section.
+    round (``val_interval`` dividing each round's last epoch;
+    :class:`RoundSchedule`). The round's components come from the config's
+    ``self_training`` section. The hook reads the runner through its
+    public interface only (its config, loops, model, hooks' calls).
 
     Args:
         rounds (int): self-training rounds after round 0 (paper: 3).
@@ -74,14 +77,8 @@ class SelfTrainingHook(Hook):
                  round_param_scheduler: Optional[Sequence[dict]] = None,
                  analysis_gt_file: Optional[str] = None,
                  metric_prefix: str = 'chamfer'):
-        if rounds < 0 or first_epochs < 1 or (round_epochs or 1) < 1:
-            raise ValueError(f'SelfTrainingHook needs rounds >= 0 and '
-                             f'epochs >= 1, got rounds={rounds}, '
-                             f'first_epochs={first_epochs}, '
-                             f'round_epochs={round_epochs}')
+        self.schedule = RoundSchedule(rounds, first_epochs, round_epochs)
         self.rounds = rounds
-        self.first_epochs = first_epochs
-        self.round_epochs = round_epochs or first_epochs
         self.reinit_model = reinit_model
         self.round_param_scheduler = round_param_scheduler
         self.analysis_gt_file = analysis_gt_file
@@ -91,17 +88,6 @@ class SelfTrainingHook(Hook):
         self.entries: Dict[int, dict] = {}
         self._served = None
         self._clock = None
-
-    # the rounds' epochs
-    def round_of(self, epoch: int) -> int:
-        """The round that trains epoch ``epoch`` (0-based)."""
-        if epoch < self.first_epochs:
-            return 0
-        return 1 + (epoch - self.first_epochs) // self.round_epochs
-
-    def last_epoch(self, r: int) -> int:
-        """The number of epochs done when round ``r`` ends."""
-        return self.first_epochs + r * self.round_epochs
 
     def _folder(self, runner, *names) -> str:
         return osp.join(runner.work_dir, 'self_training', *names)
@@ -114,27 +100,13 @@ class SelfTrainingHook(Hook):
             raise ValueError('SelfTrainingHook needs the config\'s '
                              'self_training section (configs/_base_/'
                              'self_training/)')
-        total = self.last_epoch(self.rounds)
-        if runner.max_epochs != total:
-            raise ValueError(
-                f'train_cfg.max_epochs is {runner.max_epochs}, but '
-                f'{self.rounds} self-training rounds of {self.round_epochs} '
-                f'epochs after {self.first_epochs} need {total}')
         loop = runner.train_loop
-        val = runner.cfg.get('val_dataloader') is not None
-        for r in range(self.rounds + 1):
-            end = self.last_epoch(r)
-            if val and not (end >= loop.val_begin and (
-                    end % loop.val_interval == 0 or end == total)):
-                raise ValueError(
-                    f'round {r} ends after epoch {end}, where the loop does '
-                    f'not validate (val_interval={loop.val_interval}); set '
-                    'train_cfg.val_interval to a divisor of every round\'s '
-                    'last epoch')
+        self.schedule.check_loop(
+            runner.max_epochs, runner.cfg.get('val_dataloader') is not None,
+            loop.val_begin, loop.val_interval)
         interval = runner.cfg.get('default_hooks', {}).get(
             'checkpoint', {}).get('interval', 1)
-        unsaved = [self.last_epoch(r) for r in range(self.rounds)
-                   if self.last_epoch(r) % interval]
+        unsaved = self.schedule.unsaved_ends(interval)
         if unsaved:
             print_log(f'self-training: no checkpoint after epochs {unsaved} '
                       f'(checkpoint interval {interval}), where rounds end: '
@@ -157,7 +129,7 @@ class SelfTrainingHook(Hook):
 
     def after_load_checkpoint(self, runner, checkpoint: dict) -> None:
         state = checkpoint.get('self_training')
-        if not state or not runner._resume:
+        if not state or not runner.cfg.get('resume', False):
             return  # weights only (load_from), or a run without rounds
         self.round = state['round']
         self.label_sets.update({int(k): v for k, v in
@@ -173,7 +145,7 @@ class SelfTrainingHook(Hook):
 
     # the rounds
     def before_train_epoch(self, runner) -> None:
-        r = self.round_of(runner.epoch)
+        r = self.schedule.round_of(runner.epoch)
         if r > self.round:
             self._finish_unvalidated(runner)
             self._start_round(runner, r)
@@ -185,7 +157,7 @@ class SelfTrainingHook(Hook):
         seconds = entry['seconds']
         seconds['train'] = round(seconds.get('train', 0.0)
                                  + time.perf_counter() - self._clock, 1)
-        if runner.epoch + 1 != self.last_epoch(self.round):
+        if runner.epoch + 1 != self.schedule.last_epoch(self.round):
             return
         folder = self._folder(runner, f'round_{self.round}')
         runner.save_checkpoint(folder, 'map.pth', save_optimizer=False,
@@ -200,7 +172,7 @@ class SelfTrainingHook(Hook):
 
     def after_val_epoch(self, runner, metrics: Optional[dict] = None
                         ) -> None:
-        if (runner.epoch != self.last_epoch(self.round)
+        if (runner.epoch != self.schedule.last_epoch(self.round)
                 or 'checkpoint' not in self._entry(self.round)):
             return
         self._entry(self.round)['seconds']['val'] = round(
@@ -259,22 +231,20 @@ class SelfTrainingHook(Hook):
         checkpoint = self._abs(runner, self._entry(r - 1)['checkpoint'])
         wait_until(lambda: osp.isfile(checkpoint), checkpoint)
         out = self._folder(runner, f'round_{r}', 'labels.json')
-        cfg = copy.deepcopy(runner.cfg)
-        # the hierarchical matcher compares with the previous label set
-        cfg.train_dataloader.dataset.label_file = self.label_sets[r - 1]
         print_log(f'self-training: round {r} of {self.rounds}: pseudo '
                   f'labels from {checkpoint}', logger='current')
-        report = SelfTrainingRound(cfg, checkpoint, out, round_index=r,
-                                   device=get_device(), rank=rank,
-                                   world_size=world_size,
-                                   governor=runner_governor(runner)).run()
+        report = SelfTrainingRound(
+            runner.cfg, checkpoint, out,
+            previous_labels=self.label_sets[r - 1], round_index=r,
+            device=get_device(), rank=rank, world_size=world_size,
+            governor=runner_governor(runner)).run()
         entry = self._entry(r)
         # a stage an interrupted run finished keeps the time it took then
         entry['seconds'].update({
             name: stage['seconds'] for name, stage in
             {**report['reused'], **report['stages']}.items()})
         if rank == 0:
-            self._picture(runner, cfg, r, out)
+            self._picture(runner, r, out)
         self.label_sets[r] = osp.abspath(out)
         self.round = r
         model = runner.model.module if is_model_wrapper(runner.model) \
@@ -297,12 +267,12 @@ class SelfTrainingHook(Hook):
             runner.param_schedulers = runner.build_param_scheduler(
                 copy.deepcopy(schedule))
 
-    def _picture(self, runner, cfg, r: int, label_file: str) -> None:
+    def _picture(self, runner, r: int, label_file: str) -> None:
         """Round r's sample picture (``round_<r>/sample.png``), also
         given to the visualizer."""
         png = self._folder(runner, f'round_{r}', 'sample.png')
         token = draw_round_sample(
-            cfg, label_file, png,
+            runner.cfg, label_file, png,
             osp.join(label_file + '.round', 'predictions.json'))
         runner.visualizer.add_image(
             'self_training/labels_vs_predictions', read_image(png), step=r)
@@ -315,10 +285,10 @@ class SelfTrainingHook(Hook):
             return
         loader_cfg = copy.deepcopy(runner.cfg.train_dataloader)
         loader_cfg.dataset.update(label_file=label_file, label_expect=None)
+        randomness = runner.cfg.get('randomness') or {}
         runner.train_loop.dataloader = runner.build_dataloader(
             loader_cfg, seed=runner.seed,
-            diff_rank_seed=runner._randomness_cfg.get('diff_rank_seed',
-                                                      False))
+            diff_rank_seed=randomness.get('diff_rank_seed', False))
         self._served = label_file
         print_log(f'self-training: training on {label_file}',
                   logger='current')

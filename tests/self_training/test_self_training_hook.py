@@ -6,8 +6,8 @@ from types import SimpleNamespace
 import pytest
 from mmengine.config import Config
 
-from projects.maprf.engine import SelfTrainingHook
 from projects.maprf.registry import HOOKS
+from projects.maprf.self_training import SelfTrainingHook
 
 
 def _runner(max_epochs, val_interval=1, label_file='labels.json',
@@ -23,10 +23,11 @@ def _runner(max_epochs, val_interval=1, label_file='labels.json',
 
 def test_rounds_of_epochs():
     hook = SelfTrainingHook(rounds=3, first_epochs=8, round_epochs=2)
-    assert [hook.round_of(e) for e in (0, 7, 8, 9, 10, 13)] == [0, 0, 1, 1,
-                                                                 2, 3]
-    assert [hook.last_epoch(r) for r in range(4)] == [8, 10, 12, 14]
-    assert SelfTrainingHook(rounds=1, first_epochs=3).last_epoch(1) == 6
+    assert [hook.schedule.round_of(e) for e in (0, 7, 8, 9, 10, 13)] == [
+        0, 0, 1, 1, 2, 3]
+    assert [hook.schedule.last_epoch(r) for r in range(4)] == [8, 10, 12, 14]
+    hook = SelfTrainingHook(rounds=1, first_epochs=3)
+    assert hook.schedule.last_epoch(1) == 6
 
 
 def test_config_checks():
@@ -52,7 +53,7 @@ def test_resumed_rounds_keep_their_label_sets_in_the_report(tmp_path):
     set of every round."""
     work = str(tmp_path)
     runner = _runner(4, label_file=str(tmp_path / 'ipm.json'))
-    runner.work_dir, runner._resume, runner.epoch = work, True, 3
+    runner.work_dir, runner.cfg.resume, runner.epoch = work, True, 3
     hook = SelfTrainingHook(rounds=1, first_epochs=2, round_epochs=2)
     hook.before_run(runner)
     unreported = dict(label_set=None, val=None, label_quality=None,

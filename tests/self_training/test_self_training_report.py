@@ -6,8 +6,8 @@ import os.path as osp
 import numpy as np
 import pytest
 
-from projects.maprf.engine import (label_quality, load_report, val_scores,
-                                   write_report)
+from projects.maprf.self_training import (label_quality, load_report,
+                                          val_scores, write_report)
 from projects.maprf.structures import MapJSONSample, dump_map_json
 
 CLASSES = ('divider', 'ped_crossing', 'boundary')

@@ -3,7 +3,7 @@ at time offsets, replaced where the ego stood still; the round's training
 rays take theirs from the same lookup."""
 import numpy as np
 
-from projects.maprf.label_generators import SceneFrames
+from projects.maprf.datasets import SceneFrames
 
 
 class _Infos:
@@ -66,7 +66,8 @@ def test_the_rounds_rays_of_a_standing_ego_come_from_frames_it_drove_to(
         monkeypatch):
     """make_ray_pools asks the scene's one lookup: with ``min_baseline``
     a standing frame's auxiliary rays come from frames metres away."""
-    from projects.maprf.engine.round_stages import training_rays
+    from projects.maprf.self_training import RaySettings
+    from projects.maprf.self_training.stages import training_rays
     xs = [-8, -2, 0, 0, 0, 1, 3, 6]
     infos = _Infos(xs, lambda i: {})
     picked = {}
@@ -79,8 +80,10 @@ def test_the_rounds_rays_of_a_standing_ego_come_from_frames_it_drove_to(
     monkeypatch.setattr(training_rays, 'frame_training_rays', frame_rays)
     monkeypatch.setattr(SceneFrames, 'sample',
                         lambda self, token: dict(token=token))
-    dict(training_rays.make_ray_pools(infos, [-0.5, 0.5], progress=False,
-                                      min_baseline=4.0))
+    dict(training_rays.make_ray_pools(
+        infos, RaySettings(aux_offsets=(-0.5, 0.5)), progress=False))
     assert picked['s/3'] == ['s/0', 's/7']
-    dict(training_rays.make_ray_pools(infos, [-0.5, 0.5], progress=False))
+    dict(training_rays.make_ray_pools(
+        infos, RaySettings(aux_offsets=(-0.5, 0.5), min_baseline=0.0),
+        progress=False))
     assert picked['s/3'] == ['s/2', 's/4']

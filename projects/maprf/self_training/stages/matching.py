@@ -4,7 +4,7 @@ from typing import Dict, Optional
 
 from tqdm import tqdm
 
-from ...label_generators import dataset_scenes
+from ...datasets import dataset_scenes
 from ...structures import (InstanceMatches, LabelledRays, MapElements,
                            MapPrediction)
 from ...utils import dump_json_atomic, read_json

@@ -1,5 +1,5 @@
 """StageFolder: a stage is reused only with the same settings and files."""
-from projects.maprf.engine.round_stages import StageFolder
+from projects.maprf.self_training.stages import StageFolder
 
 
 def test_done_only_with_same_settings_and_files(tmp_path):

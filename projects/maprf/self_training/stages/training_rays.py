@@ -11,14 +11,15 @@ Background rays are what keeps density off places where no element is (not
 in the paper; docs/architecture.md, "Paper to code", Eq. 10): a density the
 field puts on a background ray of any view renders a class there and costs.
 """
-from typing import Dict, Iterator, Sequence, Tuple
+from typing import Dict, Iterator, Optional, Sequence, Tuple
 
 import numpy as np
 from tqdm import tqdm
 
-from ...label_generators import dataset_scenes
+from ...datasets import dataset_scenes
 from ...structures import NO_CLASS, NO_INSTANCE, LabelledRays
 from ...utils import atomic_write
+from ..settings import RaySettings
 
 __all__ = [
     'background_rays', 'frame_training_rays',
@@ -99,46 +100,39 @@ def frame_training_rays(samples: Sequence[dict], labelled: int,
     return out
 
 
-def _scene_pools(scene, offsets, tolerance, min_baseline, labelled,
-                 background, seed):
+def _scene_pools(scene, settings: RaySettings):
     for info in scene.infos:
         # one random stream per frame: pools do not depend on the order
-        rng = np.random.default_rng([seed, *map(ord, info['token'])])
+        rng = np.random.default_rng([settings.seed, *map(ord, info['token'])])
         samples = [scene.sample(info['token'])] + [
             scene.sample(t) for t in scene.neighbours(
-                info, min_baseline, offsets, tolerance)]
-        yield info['token'], frame_training_rays(samples, labelled,
-                                                 background, rng)
+                info, settings.min_baseline, settings.aux_offsets,
+                settings.tolerance)]
+        yield info['token'], frame_training_rays(
+            samples, settings.labelled, settings.background, rng)
 
 
-def make_ray_pools(dataset, offsets: Sequence[float] = (-2.0, 2.0),
-                   labelled: int = 1024, background: int = 1024,
-                   tolerance: float = 0.25, seed: int = 0,
-                   progress: bool = True, min_baseline: float = 0.0
+def make_ray_pools(dataset, settings: Optional[RaySettings] = None,
+                   progress: bool = True
                    ) -> Iterator[Tuple[str, LabelledRays]]:
     """The training rays of every frame of a dataset split, scene by scene
     (see :func:`frame_training_rays`).
 
     Args:
         dataset: frames with 2D labels (see :class:`SceneFrames`).
-        offsets (Sequence[float]): auxiliary offsets, seconds.
-        labelled (int): labelled rays per frame.
-        background (int): background rays per frame.
-        tolerance (float): see :func:`frames_at_offsets`, seconds.
-        seed (int): the pools' seed.
+        settings (RaySettings, optional): offsets, counts, tolerance,
+            baseline and seed (default: the defaults).
         progress (bool): show a progress bar.
-        min_baseline (float): see :meth:`SceneFrames.neighbours`, metres.
 
     Yields:
         tuple: token and its rays, in scene order.
     """
+    settings = settings or RaySettings()
     bar = tqdm(total=len(dataset.data_list), desc='training rays',
                unit='frame', disable=not progress)
     with bar:
         for scene in dataset_scenes(dataset):
-            for token, rays in _scene_pools(scene, offsets, tolerance,
-                                            min_baseline, labelled,
-                                            background, seed):
+            for token, rays in _scene_pools(scene, settings):
                 bar.update(1)
                 yield token, rays
 

@@ -7,7 +7,7 @@ import torch
 from mmengine.config import Config
 from mmengine.registry import init_default_scope
 
-from projects.maprf.engine import SelfTrainingRound
+from projects.maprf.self_training import SelfTrainingRound
 
 
 class CountingGovernor:
@@ -67,9 +67,14 @@ def test_a_matcher_never_matches_against_the_gt(repo_root, round_inputs,
     cfg.merge_from_dict({
         'train_dataloader.dataset.data_root': root,
         'train_dataloader.dataset.world.frames': 20,
-        'train_dataloader.dataset.scenes': dict(train=1, val=1),
-        'train_dataloader.dataset.label_file': gt_like})
+        'train_dataloader.dataset.scenes': dict(train=1, val=1)})
     with pytest.raises(ValueError, match='records no weak labeller') as info:
         SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
-                          progress=False).run()
+                          previous_labels=gt_like, progress=False).run()
     assert gt_like in str(info.value)
+    # the round never falls back to the config's training label set
+    cfg.train_dataloader.dataset.label_file = gt_like
+    with pytest.raises(ValueError, match='give the round its '
+                       'previous_labels'):
+        SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r2.json'),
+                          progress=False).run()

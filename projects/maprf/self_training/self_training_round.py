@@ -3,16 +3,9 @@ body of the loop): predict the training split with the frozen map model,
 match, train the MC-NeRF, write the pseudo labels (a labeler without a
 field, :class:`PredictionLabeler`, skips the rays and the MC-NeRF).
 
-The round's components come from the config's ``self_training`` section
-(``configs/_base_/self_training/``)::
-
-    self_training = dict(
-        matcher=dict(type='MapToRayMatcher'),           # MATCHERS
-        rays=dict(aux_offsets=[-2.0, 2.0], labelled=1024, background=1024),
-        nerf=dict(type='MCNeRF', ...),                  # MODELS
-        nerf_train=dict(epochs=1, batch_frames=8, lr=4.5e-4, ...),
-        labeler=dict(type='NeRFLabeler', ...),          # LABEL_GENERATORS
-        predict=dict(batch_size=4))
+The round's components and settings come from the config's
+``self_training`` section (:class:`SelfTrainingSettings`,
+``configs/_base_/self_training/``).
 
 Each stage writes its output atomically into ``OUT.round/`` with a record
 of its settings (:class:`StageFolder`), and a round started again reuses
@@ -22,7 +15,8 @@ share of the scenes (rank 0 gathers them; :func:`write_label_set`), rank 0
 matches, draws the rays and trains the MC-NeRF while the others poll for
 the stage records. No stage reads a 3D map: the map
 model sees images, the matcher and the field 2D labels, calibration and
-poses (and the previous label set, for the hierarchical matcher).
+poses (and the previous round's label set, given as an argument, for
+the hierarchical matcher).
 """
 import copy
 import hashlib
@@ -40,13 +34,12 @@ from torch.utils.data import Subset
 from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS, MATCHERS, MODELS
 from ..structures import (data_identity, dump_predictions, features_file,
-                          load_map_json, load_predictions,
-                          weak_label_problem)
+                          load_map_json, load_predictions, weak_label_problem)
 from ..utils import ThreadGovernor, dump_json_atomic, wait_until
-from .round_stages import (StageFolder, dump_matches, dump_ray_pools,
-                           load_matches, load_nerf, load_ray_pools,
-                           make_ray_pools, match_split, predict_split,
-                           save_nerf, train_nerf)
+from .settings import SelfTrainingSettings, plain_section
+from .stages import (StageFolder, dump_matches, dump_ray_pools, load_matches,
+                     load_nerf, load_ray_pools, make_ray_pools, match_split,
+                     predict_split, save_nerf, train_nerf)
 
 __all__ = ['SelfTrainingRound', 'file_digest', 'load_round',
            'with_self_training']
@@ -109,11 +102,6 @@ def _meta_of(path: str) -> dict:
     return load_map_json(path).meta if osp.isfile(path) else {}
 
 
-def _plain(cfg) -> dict:
-    """A config section as plain, JSON-ready data."""
-    return Config(dict(section=cfg)).to_dict()['section'] if cfg else {}
-
-
 class SelfTrainingRound:
     """One round: the stages in a straight line (see the module's
     description).
@@ -124,6 +112,9 @@ class SelfTrainingRound:
         checkpoint (str): the map model's weights (the previous round's).
         out (str): the label set to write; stage outputs go to
             ``out + '.round/'``.
+        previous_labels (str, optional): the label set the map model was
+            trained on (the previous round's), for a matcher that compares
+            with it (``needs_labels``: :class:`HierarchicalMatcher`).
         round_index (int): the round's number, for provenance.
         device (str): where the map model and the field run.
         progress (bool): show progress bars.
@@ -135,16 +126,16 @@ class SelfTrainingRound:
     """
 
     def __init__(self, cfg: Config, checkpoint: str, out: str,
+                 previous_labels: Optional[str] = None,
                  round_index: int = 1, device: str = 'cpu',
                  progress: bool = True, rank: int = 0, world_size: int = 1,
                  governor: Optional[ThreadGovernor] = None):
-        if 'self_training' not in cfg:
-            raise ValueError('the config has no self_training section '
-                             '(configs/_base_/self_training/)')
         self.cfg = cfg
-        self.spec = _plain(cfg.self_training)
+        self.settings = SelfTrainingSettings.from_config(
+            cfg.get('self_training'))
         self.checkpoint = checkpoint
         self.out = out
+        self.previous_labels = previous_labels
         self.round_index = round_index
         #: further provenance of the label set (an analysis round records
         #: here what it read, e.g. ``oracle``, so training refuses it)
@@ -206,9 +197,9 @@ class SelfTrainingRound:
             mine = set(scenes[self.rank::self.world_size])
             images = Subset(images, [i for i, info in enumerate(
                 images.data_list) if info['scene'] in mine])
-        batch_size = self.spec.get('predict', {}).get('batch_size', 4)
-        return predict_split(model, images, batch_size, self.progress,
-                             self.governor)
+        return predict_split(model, images,
+                             self.settings.predict.batch_size,
+                             self.progress, self.governor)
 
     def predict(self) -> dict:
         """Stage 1: the map model's predictions of the training split, with
@@ -217,7 +208,7 @@ class SelfTrainingRound:
         ``predictions.rank<k>.json`` and rank 0 gathers them."""
         settings = dict(checkpoint=osp.abspath(self.checkpoint),
                         checkpoint_digest=file_digest(self.checkpoint),
-                        model=_plain(self.cfg.model), data=self.data)
+                        model=plain_section(self.cfg.model), data=self.data)
         file = 'predictions.json'
         if self._reused('predict', settings):
             return settings
@@ -260,15 +251,19 @@ class SelfTrainingRound:
 
     def match(self, predict: dict) -> dict:
         """Stage 2: the matcher's kept predictions (``matches.json``)."""
-        matcher = MATCHERS.build(copy.deepcopy(self.spec['matcher']))
-        label_file = self.cfg.train_dataloader.dataset.get('label_file')
+        matcher = MATCHERS.build(copy.deepcopy(self.settings.matcher))
+        label_file = self.previous_labels
+        if matcher.needs_labels and not label_file:
+            raise ValueError(f'{type(matcher).__name__} matches against the '
+                             'previous round\'s label set: give the round '
+                             'its previous_labels')
         settings = dict(predict=predict, matcher=matcher.settings(),
                         label_file=label_file if matcher.needs_labels
                         else None)
         if self._todo('match', settings):
             start = time.perf_counter()
             labels = None
-            if matcher.needs_labels and label_file:
+            if matcher.needs_labels:
                 previous = load_map_json(label_file)
                 problem = weak_label_problem(previous.meta)
                 if problem:
@@ -296,17 +291,11 @@ class SelfTrainingRound:
 
     def rays(self) -> dict:
         """Stage 3: every frame's training rays (``rays.npz``)."""
-        spec = {**dict(aux_offsets=[-2.0, 2.0], labelled=1024,
-                       background=1024, tolerance=0.25, min_baseline=4.0,
-                       seed=0),
-                **self.spec.get('rays', {})}
-        settings = dict(data=self.data, rays=spec)
+        settings = dict(data=self.data, rays=self.settings.rays.to_dict())
         if self._todo('rays', settings):
             start = time.perf_counter()
-            pools = dict(make_ray_pools(
-                self.frames, spec['aux_offsets'], spec['labelled'],
-                spec['background'], spec['tolerance'], spec['seed'],
-                self.progress, spec['min_baseline']))
+            pools = dict(make_ray_pools(self.frames, self.settings.rays,
+                                        self.progress))
             dump_ray_pools(self.stages.path('rays.npz'), pools)
             self.stages.finish('rays', settings, ['rays.npz'], self._timed(
                 'rays', dict(frames=len(pools), rays=sum(
@@ -315,17 +304,21 @@ class SelfTrainingRound:
 
     def _nerf(self):
         """The untrained field, its instance width from the predictions,
-        initialised from ``nerf_train.seed`` (default 0) without touching
+        initialised from ``nerf_train.seed`` without touching
         the process's random state: a round run again, or resumed in
         another process, trains the same field."""
         predictions = load_predictions(self.stages.path('predictions.json'))
         dims = next((p.instance_features.shape[1]
                      for p in predictions.values()
                      if p.instance_features is not None), None)
-        nerf_cfg = dict(copy.deepcopy(self.spec['nerf']))
+        if not self.settings.nerf:
+            raise ValueError(f'{self.settings.labeler["type"]} reads a '
+                             'field: the config\'s self_training.nerf is '
+                             'not set')
+        nerf_cfg = copy.deepcopy(self.settings.nerf)
         nerf_cfg.setdefault('instance_dims', dims)
         with torch.random.fork_rng(devices=[]):
-            torch.manual_seed(self.spec.get('nerf_train', {}).get('seed', 0))
+            torch.manual_seed(self.settings.nerf_train.seed)
             nerf = MODELS.build(nerf_cfg)
         return nerf.to(self.device), nerf_cfg
 
@@ -338,15 +331,14 @@ class SelfTrainingRound:
     def train(self, match: dict, rays: dict) -> dict:
         """Stage 4: the MC-NeRF over the whole split (``nerf.pth``)."""
         nerf, nerf_cfg = self._nerf()
-        train_cfg = dict(self.spec.get('nerf_train', {}))
         settings = dict(match=match, rays=rays, nerf=nerf_cfg,
-                        nerf_train=train_cfg)
+                        nerf_train=self.settings.nerf_train.to_dict())
         if self._todo('nerf', settings):
             start = time.perf_counter()
             report = train_nerf(
                 nerf, load_ray_pools(self.stages.path('rays.npz')),
-                self._conditions(), progress=self.progress,
-                governor=self.governor, **train_cfg)
+                self._conditions(), self.settings.nerf_train,
+                progress=self.progress, governor=self.governor)
             save_nerf(nerf, self.stages.path('nerf.pth'))
             self.stages.finish('nerf', settings, ['nerf.pth'],
                                self._timed('nerf', report, start))
@@ -355,7 +347,7 @@ class SelfTrainingRound:
     def _labeler_type(self):
         """The labeler's class (its ``needs_nerf`` says whether the round
         trains a field)."""
-        return LABEL_GENERATORS.get(self.spec['labeler']['type'])
+        return LABEL_GENERATORS.get(self.settings.labeler['type'])
 
     def label(self, before: dict) -> dict:
         """Stage 5: the pseudo labels (the label set ``out``, written scene
@@ -384,7 +376,7 @@ class SelfTrainingRound:
             matches = load_matches(self.stages.path('matches.json'))
             inputs = {}
         labeler = LABEL_GENERATORS.build(
-            copy.deepcopy(self.spec['labeler']),
+            copy.deepcopy(self.settings.labeler),
             default_args=dict(inputs, predictions=predictions,
                               matches=matches, provenance=provenance))
         settings = dict(nerf=before, labeler=labeler.settings())

@@ -3,11 +3,11 @@ background rays from unlabelled pixels, the pools file."""
 import numpy as np
 import pytest
 
-from projects.maprf.engine.round_stages import (background_rays,
-                                                dump_ray_pools,
-                                                frame_training_rays,
-                                                load_ray_pools)
-from projects.maprf.label_generators import frames_at_offsets
+from projects.maprf.datasets import frames_at_offsets
+from projects.maprf.self_training.stages import (background_rays,
+                                                 dump_ray_pools,
+                                                 frame_training_rays,
+                                                 load_ray_pools)
 from projects.maprf.structures import NO_CLASS, NO_INSTANCE
 
 
