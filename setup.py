@@ -19,7 +19,8 @@ setup(
     long_description_content_type='text/markdown',
     python_requires='>=3.10',
     packages=find_packages(include=['projects', 'projects.*']),
-    package_data={'projects.maprf.datasets.converters': ['rigs/*.json']},
+    package_data={
+        'projects.maprf.data_preparation.converters': ['rigs/*.json']},
     install_requires=read_requirements('requirements/runtime.txt'),
     extras_require=dict(tests=read_requirements('requirements/tests.txt')),
     license='Apache-2.0',

@@ -1,5 +1,6 @@
 import gzip
 import json
+import os
 import os.path as osp
 import sys
 
@@ -7,6 +8,7 @@ import pytest
 
 ROOT = osp.dirname(osp.dirname(osp.abspath(__file__)))
 METRIC_CASES = osp.join(ROOT, 'tests', 'data', 'metric_cases')
+AV2_LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'
 
 # Test helpers (e.g. the reference protocol) import as plain modules.
 sys.path.insert(0, osp.join(ROOT, 'tests', 'evaluation'))
@@ -32,6 +34,24 @@ def metric_case():
 
 
 @pytest.fixture(scope='session')
+def av2_log():
+    """The real Argoverse 2 fixture log's folder, with its two LiDAR
+    sweeps (tests/data/av2/README.md)."""
+    return osp.join(ROOT, 'tests', 'data', 'av2', AV2_LOG_ID)
+
+
+@pytest.fixture(scope='session')
+def av2_root(tmp_path_factory, av2_log):
+    """A dataset root with the fixture log in val/ (a symlink into the
+    read-only fixture)."""
+    pytest.importorskip('av2')
+    root = tmp_path_factory.mktemp('av2_root')
+    os.makedirs(root / 'val')
+    os.symlink(av2_log, root / 'val' / AV2_LOG_ID)
+    return str(root)
+
+
+@pytest.fixture(scope='session')
 def nuscenes_root(tmp_path_factory):
     """A nuScenes root around the real scene-0061 keyframe, with a small
     one-north map expansion (``tests/nuscenes_layout.py``)."""
@@ -49,12 +69,12 @@ def round_inputs(tmp_path_factory, repo_root):
     import torch
     from mmengine.config import Config
 
-    from projects.maprf.datasets import SyntheticMapDataset
+    from projects.maprf.data_preparation import prepare_synthetic
     from projects.maprf.registry import MODELS
     base = tmp_path_factory.mktemp('nerf_round')
     root = str(base / 'world')
-    SyntheticMapDataset(root, 'train', dict(frames=20),
-                        dict(train=1, val=1))
+    prepare_synthetic(dict(data_root=root, world=dict(frames=20),
+                           scenes=dict(train=1, val=1)))
     shutil.rmtree(osp.join(root, 'gt'))
     torch.manual_seed(0)
     model = MODELS.build(Config.fromfile(osp.join(

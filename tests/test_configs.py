@@ -13,7 +13,7 @@ from mmengine.config import Config
 from mmengine.optim import build_optim_wrapper
 from mmengine.registry import init_default_scope
 
-from projects.maprf.datasets.synthetic import WorldSettings
+from projects.maprf.data_preparation.synthetic import WorldSettings
 from projects.maprf.registry import (DATA_SAMPLERS, DATASETS, HOOKS,
                                      LABEL_GENERATORS, LOG_PROCESSORS,
                                      MATCHERS, METRICS, MODELS,

@@ -140,6 +140,53 @@ def imports_of(root, walled):
             if target == walled and importer != walled]
 
 
+#: the units a weakly supervised training run executes
+TRAINING = ('datasets/', 'label_generators/', 'matchers/', 'models/',
+            'engine/', 'self_training/')
+#: the units that build or read the 3D GT (or rebuild it to measure)
+GT_PRODUCERS = ('data_preparation/', 'analysis/')
+
+
+def training_imports(root, training=TRAINING, producers=GT_PRODUCERS):
+    """One message per import of a GT producer by a training unit, in the
+    package folder ``root`` of :data:`PACKAGE`."""
+    return [f'projects/maprf/{rel}:{line} imports {module}: a training path '
+            f'({importer}) imports no GT producer ({target})'
+            for rel, line, importer, module, target in package_imports(root)
+            if importer in training and target in producers]
+
+
+def test_no_training_path_imports_a_gt_producer():
+    """The GT firewall as an import rule: datasets, label generators,
+    matchers, models, engine and self-training import neither the data
+    preparation (the synthetic world, the converters, the map readers)
+    nor the analysis package, lazily or not."""
+    for unit in TRAINING + GT_PRODUCERS:
+        assert (PACKAGE_ROOT / unit / '__init__.py').is_file(), unit
+    problems = training_imports(PACKAGE_ROOT)
+    assert not problems, '\n'.join(problems)
+
+
+def test_the_gt_rule_catches_a_training_module_that_imports_the_gt(
+        tmp_path):
+    """On a copy of the package in which one label generator imports the
+    synthetic world's builder inside a function, the rule names it."""
+    import shutil
+    root = tmp_path / 'projects' / 'maprf'
+    shutil.copytree(PACKAGE_ROOT, root,
+                    ignore=shutil.ignore_patterns('__pycache__'))
+    assert training_imports(root) == []
+    target = root / 'label_generators' / 'ipm_labeler.py'
+    target.write_text(target.read_text() + (
+        '\n\ndef _peek():\n'
+        '    from ..data_preparation.synthetic.scene import build_scene\n'
+        '    return build_scene\n'))
+    problems = training_imports(root)
+    assert len(problems) == 1 and problems[0].startswith(
+        'projects/maprf/label_generators/ipm_labeler.py:'), problems
+    assert 'projects.maprf.data_preparation.synthetic.scene' in problems[0]
+
+
 def test_the_package_keeps_the_doc_floors():
     """Every unit of the package is on one floor of the doc, and no
     module imports its own floor or one above."""

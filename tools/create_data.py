@@ -1,5 +1,6 @@
 """Creates MapRF datasets (info files, images, 2D labels, GT files).
 
+    python tools/create_data.py config CONFIG [--cfg-options KEY=VALUE ...]
     python tools/create_data.py synthetic --out DIR [--scenes N]
         [--val-scenes K] [--frames F] [--seed S]
         [--terrain hilly|flat|mixed] [--rig nuscenes|av2|RIG.json]
@@ -19,7 +20,9 @@
         [--image-scale X] [--label-scale L] [--annotator-distance D]
         [--lidar-sweeps N]
 
-All but ``av2-replay --layout av2`` write ``DIR/infos/{train,val}.json``
+``config``: the data roots a config's loaders need, with the config's
+settings (its synthetic world; what ``tools/train.py`` makes on first
+use). All but ``av2-replay --layout av2`` write ``DIR/infos/{train,val}.json``
 and the GT files ``DIR/gt/{train,val}.json``, with a progress bar, and
 resume where an interrupted run stopped (``av2``: per log, ``nuscenes``:
 per scene). ``av2-replay --layout av2`` writes the rendered logs as an
@@ -29,16 +32,26 @@ Argoverse 2 sensor dataset, ``DIR/<av2-split>/<log id>/``, for
 import argparse
 import sys
 
-from projects.maprf.datasets.av2 import (AV2Settings, convert_av2,
-                                         create_replay, write_replay_log)
-from projects.maprf.datasets.nuscenes import (NuScenesSettings,
-                                              convert_nuscenes)
-from projects.maprf.datasets.synthetic import WorldSettings, create_synthetic
+from mmengine.config import Config, DictAction
+
+from projects.maprf.data_preparation import prepare_data_roots
+from projects.maprf.data_preparation.av2 import (AV2Settings, convert_av2,
+                                                 create_replay,
+                                                 write_replay_log)
+from projects.maprf.data_preparation.nuscenes import (NuScenesSettings,
+                                                      convert_nuscenes)
+from projects.maprf.data_preparation.synthetic import (WorldSettings,
+                                                       create_synthetic)
 
 
 def parse_args(argv=None):
     parser = argparse.ArgumentParser(description='Create MapRF datasets.')
     sub = parser.add_subparsers(dest='kind', required=True)
+    config = sub.add_parser('config', help="the data roots a config's "
+                            'loaders need (its synthetic world)')
+    config.add_argument('config', help='a training or test config')
+    config.add_argument('--cfg-options', nargs='+', action=DictAction,
+                        default={}, help='override config settings')
     syn = sub.add_parser('synthetic', help='the embedded synthetic world')
     syn.add_argument('--out', required=True, help='data root to write')
     syn.add_argument('--scenes', type=int, default=40,
@@ -202,6 +215,15 @@ def _convert_nuscenes(args):
 
 def main(argv=None):
     args = parse_args(argv)
+    if args.kind == 'config':
+        try:
+            cfg = Config.fromfile(args.config)
+            cfg.merge_from_dict(args.cfg_options)
+            made = prepare_data_roots(cfg)
+        except (ValueError, FileNotFoundError) as e:
+            sys.exit(f'error: {e}')
+        print(f'done: {", ".join(made) or "every data root was made already"}')
+        return
     if args.kind == 'synthetic':
         try:
             settings = WorldSettings(

@@ -29,7 +29,7 @@ import torch
 
 from projects.maprf.analysis import scene_true_surface, true_points
 from projects.maprf.datasets import BaseMapDataset
-from projects.maprf.datasets.synthetic.create import GENERATOR
+from projects.maprf.data_preparation.synthetic.create import GENERATOR
 from projects.maprf.evaluation import chamfer_ap
 from projects.maprf.geometry import intersect_rays_plane
 from projects.maprf.label_generators import (GroundModel, IPMLabeler,

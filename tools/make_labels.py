@@ -49,6 +49,7 @@ import sys
 from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
 
+from projects.maprf.data_preparation import prepare_data_roots
 from projects.maprf.datasets import BaseMapDataset
 from projects.maprf.label_generators import write_label_set
 from projects.maprf.registry import LABEL_GENERATORS
@@ -132,6 +133,7 @@ def main_nerf(args):
     try:
         cfg = round_config(args)
         init_default_scope(cfg.get('default_scope', 'maprf'))
+        prepare_data_roots(cfg)
         rank, world_size = process_rank()
         report = SelfTrainingRound(
             cfg, args.checkpoint, args.out,

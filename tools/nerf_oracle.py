@@ -10,18 +10,13 @@ the 3D GT, which no training path does).
         [--cfg-options KEY=VALUE ...]
     python tools/eval_map.py LABELS.json DIR/gt/train.json --dims 3
 
-The round is :class:`SelfTrainingRound` with MAP_CONFIG's
+The round is :class:`OracleRound`
+(``projects/maprf/analysis/oracle_round.py``, which describes the
+conditions): :class:`SelfTrainingRound` with MAP_CONFIG's
 ``self_training`` section (where it has none, ``--self-training``'s,
 default ``configs/_base_/self_training/mc_nerf_cpu.py``), its predict stage
-replaced: every frame's GT elements (score 1), each moved by one random
-offset (normal, ``--offset-xy`` metres in x and y, ``--offset-z`` in z),
-every point by its own (normal, ``--noise`` metres in x, y and z), and
-dropped with probability ``--drop``; and ``--spurious`` x as many false
-elements as the frame has GT elements (rounded at random): copies of its
-GT elements (offset and noised alike) moved 3 to 10 m in a random
-direction in x-y, where no such element is. Instance features are a fixed
-random vector per class plus per-element noise (std 0.1), so the field
-tells the classes apart but not the elements. Stage outputs are kept in
+replaced by the GT elements, perturbed by ``--offset-xy``, ``--offset-z``,
+``--noise``, ``--drop`` and ``--spurious``. Stage outputs are kept in
 ``LABELS.json.round/`` and reused by a run with the same settings, as in
 ``tools/make_labels.py nerf``. ``--conditions-out`` writes the conditions
 themselves (every frame's perturbed elements, before matching) as a label
@@ -32,17 +27,13 @@ import argparse
 import json
 import os.path as osp
 import sys
-import time
 
-import numpy as np
 from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
 
-from projects.maprf.self_training import SelfTrainingRound, with_self_training
-from projects.maprf.structures import (MAP_CLASSES, MapElements, MapJSONSample,
-                                       MapPrediction, dump_map_json,
-                                       dump_predictions, load_map_json,
-                                       load_predictions)
+from projects.maprf.analysis import OracleRound, write_conditions
+from projects.maprf.data_preparation import prepare_data_roots
+from projects.maprf.self_training import with_self_training
 from projects.maprf.utils import ThreadGovernor
 
 SELF_TRAINING = osp.normpath(osp.join(
@@ -78,111 +69,6 @@ def parse_args(argv=None):
     return parser.parse_args(argv)
 
 
-def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
-                   noise=0.0, drop=0.0, spurious=0.0, feature_dims=32,
-                   seed=0):
-    """The GT elements of every frame as predictions (see the module's
-    description).
-
-    Args:
-        gt (MapJSON): the split's GT.
-        data_list (list[dict]): the frames' infos (``token``).
-        num_points (int): P.
-        offset_xy (float): std of each element's x and y offset, metres.
-        offset_z (float): std of each element's z offset, metres.
-        noise (float): std of each point's own offset, metres.
-        drop (float): probability of leaving an element out.
-        spurious (float): false elements per GT element (see the
-            module's description).
-        feature_dims (int): C of the instance features.
-        seed (int): the random seed.
-
-    Returns:
-        list[MapPrediction]: one per frame, scores 1, (N, P, 3) ego frame.
-    """
-    rng = np.random.default_rng(seed)
-    per_class = rng.normal(size=(len(MAP_CLASSES), feature_dims)).astype(
-        np.float32)
-    out = []
-    for info in data_list:
-        token = info['token']
-        if token not in gt.samples:
-            raise ValueError(f'{token}: not in the GT file')
-        elements = gt.samples[token].to_elements(num_points)
-        keep = rng.random(len(elements)) >= drop
-        points = elements.points.copy()
-        if offset_xy:
-            points[..., :2] += rng.normal(scale=offset_xy,
-                                          size=(len(points), 1, 2))
-        if offset_z:
-            points[..., 2] += rng.normal(scale=offset_z,
-                                         size=(len(points), 1))
-        if noise:
-            points += rng.normal(scale=noise, size=points.shape)
-        count = int(rng.poisson(spurious * len(points))) if (
-            spurious and len(points)) else 0
-        copies = rng.integers(0, max(len(points), 1), count)
-        angle = rng.uniform(0, 2 * np.pi, count)
-        shift = rng.uniform(3.0, 10.0, count)
-        false = points[copies].copy()
-        false[..., 0] += (shift * np.cos(angle))[:, None]
-        false[..., 1] += (shift * np.sin(angle))[:, None]
-        points = np.concatenate([points[keep], false])
-        labels = np.concatenate([elements.labels[keep],
-                                 elements.labels[copies]])
-        features = per_class[labels] + 0.1 * rng.normal(
-            size=(len(labels), feature_dims)).astype(np.float32)
-        out.append(MapPrediction(token, MapElements(
-            labels, points, np.ones(len(labels), np.float32)), features))
-    return out
-
-
-class OracleRound(SelfTrainingRound):
-    """A round whose predictions are the GT elements (``oracle``: the
-    arguments of :func:`gt_predictions` but the GT and frames), its long
-    stages stepping ``governor`` (a :class:`ThreadGovernor`) as a round
-    does."""
-
-    def __init__(self, cfg, out, oracle, gt_file, progress=True,
-                 governor=None):
-        super().__init__(cfg, checkpoint='', out=out, progress=progress,
-                         governor=governor)
-        self.oracle = oracle
-        self.gt_file = gt_file
-        # the set records it was made from the GT: training refuses it
-        self.extra_provenance.update(oracle=oracle)
-
-    def predict(self) -> dict:
-        settings = dict(checkpoint=osp.abspath(self.gt_file),
-                        checkpoint_digest='gt', oracle=self.oracle,
-                        data=self.data)
-        if self.stages.done('predict', settings) is None:
-            start = time.perf_counter()
-            predictions = gt_predictions(
-                load_map_json(self.gt_file), self.frames.data_list,
-                self.frames.num_points, **self.oracle)
-            dump_predictions(self.stages.path('predictions.json'),
-                             predictions, meta=dict(oracle=self.oracle))
-            self.stages.finish('predict', settings,
-                               ['predictions.json',
-                                'predictions.features.npz'],
-                               self._timed('predict', dict(
-                                   frames=len(predictions)), start))
-        return settings
-
-
-def write_conditions(oracle_round: OracleRound, path: str) -> None:
-    """The round's conditions (its predictions file, scores dropped) as
-    a label set, atomically."""
-    predictions = load_predictions(
-        oracle_round.stages.path('predictions.json'))
-    dump_map_json(path, [MapJSONSample.from_elements(
-        token, MapElements(p.elements.labels, p.elements.points))
-                         for token, p in predictions.items()],
-                  meta=dict(label_set='oracle_conditions',
-                            oracle=oracle_round.oracle), with_scores=False)
-
-
 def main(argv=None):
     args = parse_args(argv)
     try:
@@ -190,6 +76,7 @@ def main(argv=None):
                                  args.self_training)
         cfg.merge_from_dict(args.cfg_options)
         init_default_scope(cfg.get('default_scope', 'maprf'))
+        prepare_data_roots(cfg)
         dataset = cfg.train_dataloader.dataset
         gt_file = osp.join(dataset.data_root, 'gt', 'train.json')
         oracle = dict(offset_xy=args.offset_xy, offset_z=args.offset_z,

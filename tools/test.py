@@ -8,6 +8,7 @@ import argparse
 from mmengine.runner import Runner
 
 from projects.maprf.compat import finish_dist
+from projects.maprf.data_preparation import prepare_data_roots
 from projects.maprf.utils import add_runner_arguments, load_runner_config
 
 
@@ -32,6 +33,7 @@ def main(argv=None):
             raise SystemExit('--out needs a ChamferAPMetric in the '
                              "config's test_evaluator")
         chamfer[0]['prediction_file'] = args.out
+    prepare_data_roots(cfg)
     Runner.from_cfg(cfg).test()
     finish_dist()
 

@@ -4,6 +4,7 @@ import argparse
 from mmengine.runner import Runner
 
 from projects.maprf.compat import finish_dist
+from projects.maprf.data_preparation import prepare_data_roots
 from projects.maprf.engine import prepare_label_set
 from projects.maprf.utils import add_runner_arguments, load_runner_config
 
@@ -27,7 +28,9 @@ def main(argv=None):
         cfg.resume, cfg.load_from = True, None
     elif args.resume:
         cfg.resume, cfg.load_from = True, args.resume
-    # long single-process work runs before the process group starts
+    # long single-process work runs before the process group starts: the
+    # config's synthetic world, then its label set, on first use
+    prepare_data_roots(cfg)
     prepare_label_set(cfg)
     Runner.from_cfg(cfg).train()
     finish_dist()

@@ -33,7 +33,7 @@ from dataclasses import fields
 
 sys.path.insert(0, osp.dirname(osp.dirname(osp.abspath(__file__))))
 
-from projects.maprf.datasets.synthetic.road_features import \
+from projects.maprf.data_preparation.synthetic.road_features import \
     RoadFeatures  # noqa: E402
 from projects.maprf.utils import dump_json_atomic  # noqa: E402
 

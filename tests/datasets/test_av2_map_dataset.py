@@ -10,7 +10,8 @@ import pytest
 pytest.importorskip('av2')
 
 from projects.maprf.datasets import AV2MapDataset  # noqa: E402
-from projects.maprf.datasets.av2 import AV2Settings, convert_av2  # noqa
+from projects.maprf.data_preparation.av2 import (  # noqa
+    AV2Settings, convert_av2)
 from projects.maprf.registry import DATASETS  # noqa: E402
 
 LOG_ID = '7fab2350-7eaf-3b7e-a39d-6937a4c1bede'

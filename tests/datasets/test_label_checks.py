@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
+from projects.maprf.data_preparation import prepare_synthetic
 from projects.maprf.datasets import SyntheticMapDataset
 from projects.maprf.datasets.label_checks import check_labels2d
 
@@ -66,9 +67,10 @@ def test_the_label_size_is_checked():
 
 def test_the_dataset_checks_what_it_reads(tmp_path):
     root = str(tmp_path / 'syn')
-    dataset = SyntheticMapDataset(root, 'train', dict(image_scale=0.03,
-                                                      frames=20),
-                                  dict(train=1))
+    world = dict(image_scale=0.03, frames=20)
+    prepare_synthetic(dict(data_root=root, world=world,
+                           scenes=dict(train=1)))
+    dataset = SyntheticMapDataset(root, 'train', world, dict(train=1))
     cam = dataset.data_list[4]['cams'][1]
     semantic = cv2.imread(cam['semantic'], cv2.IMREAD_UNCHANGED)
     semantic[0, 0] = 9

@@ -76,9 +76,11 @@ def test_each_kind():
 
 
 def test_datasets_apply_it_on_load(tmp_path):
+    from projects.maprf.data_preparation import prepare_synthetic
     from projects.maprf.datasets import SyntheticMapDataset
     world, scenes = dict(image_scale=0.03, frames=20), dict(train=1)
     root = str(tmp_path / 'syn')
+    prepare_synthetic(dict(data_root=root, world=world, scenes=scenes))
     clean = SyntheticMapDataset(root, 'train', world, scenes,
                                 load_images=False)
     noise = dict(drop=0.5, seed=1)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from projects.maprf.datasets import NuScenesMapDataset
-from projects.maprf.datasets.nuscenes import (NuScenesSettings,
-                                              convert_nuscenes)
+from projects.maprf.data_preparation.nuscenes import (NuScenesSettings,
+                                                      convert_nuscenes)
 from projects.maprf.registry import DATASETS
 
 pytest.importorskip('nuscenes')

@@ -1,4 +1,5 @@
-"""The synthetic dataset class: made on first use, the sample contract,
+"""The synthetic dataset class: it reads a root the preparation made
+(and refuses a missing one or one made otherwise), the sample contract,
 bad files, label sets, and no GT in samples."""
 import json
 import os
@@ -7,6 +8,8 @@ import shutil
 import numpy as np
 import pytest
 
+from projects.maprf.data_preparation import (prepare_data_roots,
+                                             prepare_synthetic)
 from projects.maprf.datasets import SyntheticMapDataset
 from projects.maprf.registry import DATASETS
 from projects.maprf.structures import (MapJSONSample, dump_map_json)
@@ -18,11 +21,29 @@ SCENES = dict(train=1, val=1)
 @pytest.fixture(scope='module')
 def data_root(tmp_path_factory):
     root = str(tmp_path_factory.mktemp('synthetic'))
-    SyntheticMapDataset(root, 'train', WORLD, SCENES)
+    prepare_synthetic(dict(data_root=root, world=WORLD, scenes=SCENES))
     return root
 
 
-def test_first_use_generates_and_serves_the_contract(data_root):
+def test_a_root_not_made_yet_is_named_with_the_command(tmp_path):
+    """The dataset generates nothing: a missing root is an error that
+    says how to make it; the preparation makes it once."""
+    root = str(tmp_path / 'fresh')
+    with pytest.raises(FileNotFoundError, match='create_data.py') as info:
+        SyntheticMapDataset(root, 'train', WORLD, dict(train=1))
+    assert root in str(info.value)
+    loader = dict(dataset=dict(type='SyntheticMapDataset', data_root=root,
+                               world=WORLD, scenes=dict(train=1)))
+    cfg = dict(train_dataloader=loader, val_dataloader=loader)
+    assert prepare_data_roots(cfg) == [root]
+    assert prepare_data_roots(cfg) == []  # made already
+    assert len(SyntheticMapDataset(root, 'train', WORLD, dict(train=1),
+                                   load_images=False)) == 20
+    with pytest.raises(ValueError, match='other world settings'):
+        prepare_synthetic(dict(loader['dataset'], seed=1))
+
+
+def test_serves_the_contract(data_root):
     dataset = DATASETS.build(
         dict(type='SyntheticMapDataset', data_root=data_root, split='val',
              world=WORLD, scenes=SCENES))
@@ -157,9 +178,16 @@ def test_missing_and_truncated_files_are_named(data_root, tmp_path):
         dataset[5]
     assert missing['image'] in str(info.value)
     assert missing['name'] in str(info.value)
-    with pytest.raises(ValueError, match='other world settings'):
+    with pytest.raises(ValueError, match='other world settings') as info:
         SyntheticMapDataset(root, 'train', dict(WORLD, terrain='flat'),
                             SCENES)
+    assert "settings.terrain: recorded 'hilly', asked 'flat'" in str(
+        info.value)
+    with pytest.raises(ValueError, match='scenes'):
+        SyntheticMapDataset(root, 'train', WORLD, dict(train=2, val=1))
+    # a road feature stated on, as the root records it (all on)
+    SyntheticMapDataset(root, 'train', dict(WORLD, features=dict(
+        medians=True)), SCENES, load_images=False)
 
 
 def test_info_files_without_label_sizes_still_load(tmp_path):
@@ -167,7 +195,8 @@ def test_info_files_without_label_sizes_still_load(tmp_path):
     image's size, the image's intrinsics."""
     root = str(tmp_path / 'old')
     world = dict(WORLD, label_scale=1)
-    SyntheticMapDataset(root, 'train', world, dict(train=1))
+    prepare_synthetic(dict(data_root=root, world=world, scenes=dict(
+        train=1)))
     path = os.path.join(root, 'infos', 'train.json')
     with open(path) as f:
         info = json.load(f)

@@ -1,6 +1,9 @@
-"""Fixtures of the tools' tests: ``tools/benchmark.py`` as a module, and a
-fake clock for its bookkeeping."""
-import importlib.util
+"""Fixtures of the tools' tests: the benchmarks of ``tools/benchmark.py``
+(``tools/benchmarks/``) as a package, and a fake clock for their
+bookkeeping."""
+import importlib
+import os.path as osp
+import sys
 
 import pytest
 
@@ -20,18 +23,21 @@ class FakeClock:
 
 
 @pytest.fixture(scope='module')
-def benchmark(repo_root):
-    """tools/benchmark.py as a module."""
-    spec = importlib.util.spec_from_file_location(
-        'benchmark_tool', f'{repo_root}/tools/benchmark.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def benchmarks(repo_root):
+    """The ``tools/benchmarks/`` package (as ``tools/benchmark.py`` imports
+    it, from its own folder)."""
+    tools = osp.join(repo_root, 'tools')
+    if tools not in sys.path:
+        sys.path.insert(0, tools)
+    return importlib.import_module('benchmarks')
 
 
 @pytest.fixture
-def fake_clock(benchmark, monkeypatch):
-    """A :class:`FakeClock` in place of the benchmark's ``time``."""
+def fake_clock(benchmarks, monkeypatch):
+    """A :class:`FakeClock` in place of the timed loops' ``time``."""
     clock = FakeClock()
-    monkeypatch.setattr(benchmark, 'time', clock)
+    for module in (benchmarks.busy, benchmarks.chamfer_eval,
+                   benchmarks.ipm_labels, benchmarks.map_model,
+                   benchmarks.mc_nerf, benchmarks.synthetic_world):
+        monkeypatch.setattr(module, 'time', clock)
     return clock

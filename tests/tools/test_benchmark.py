@@ -18,8 +18,8 @@ from mmengine.config import Config
 
 from projects.maprf import label_generators
 from projects.maprf.datasets import BaseMapDataset
-from projects.maprf.datasets.converters import load_rig
-from projects.maprf.datasets.synthetic import WorldSettings
+from projects.maprf.data_preparation.converters import load_rig
+from projects.maprf.data_preparation.synthetic import WorldSettings
 from projects.maprf.label_generators import IPMLabeler
 from projects.maprf.registry import MODELS
 
@@ -36,17 +36,17 @@ def _figures(repo_root, *args):
     return figures
 
 
-def test_eval_benchmark(repo_root, benchmark):
+def test_eval_benchmark(repo_root, benchmarks):
     """The seed and frame count asked for: the mAPs are those of the same
     generated data evaluated here, and frames per second is frames over
     the seconds."""
     figures = _figures(repo_root, 'eval', '--frames', '20', '--seed', '3')
     assert figures['benchmark'] == 'eval' and figures['frames'] == 20
-    preds, gts = benchmark.make_eval_data(20, 3)
+    preds, gts = benchmarks.chamfer_eval.make_eval_data(20, 3)
     assert {len(p) for p in preds.values()} == {figures['preds_per_frame']}
     assert {len(g) for g in gts.values()} == {figures['gt_per_frame']}
     for dims, space in ((2, 'bev'), (3, '3d')):
-        mAP = benchmark.chamfer_ap(preds, gts, dims=dims).mAP
+        mAP = benchmarks.chamfer_eval.chamfer_ap(preds, gts, dims=dims).mAP
         assert figures[f'{space}_mAP'] == round(mAP, 4), space
         # rounded to 0.001 s and to 0.1 frames per second
         seconds = figures[f'{space}_seconds']
@@ -55,7 +55,7 @@ def test_eval_benchmark(repo_root, benchmark):
     assert figures['bev_mAP'] != figures['3d_mAP']  # two evaluations
 
 
-def test_ipm_benchmark_per_frame_figures(benchmark, fake_clock,
+def test_ipm_benchmark_per_frame_figures(benchmarks, fake_clock,
                                          monkeypatch):
     """Run here with its clock faked: reading a frame takes READ seconds,
     each labeler COSTS[its name] a frame on top of its own reading; every
@@ -90,7 +90,7 @@ def test_ipm_benchmark_per_frame_figures(benchmark, fake_clock,
             return labels
 
     monkeypatch.setattr(label_generators, 'IPMLabeler', TimedLabeler)
-    figures = benchmark.bench_ipm(Namespace(frames=20, seed=0))
+    figures = benchmarks.ipm_labels.bench_ipm(Namespace(frames=20, seed=0))
     assert figures['benchmark'] == 'ipm' and figures['frames'] == 20
     sample = first[0]
     height, width = sample['labels2d'][0]['semantic'].shape
@@ -157,15 +157,17 @@ class _FakeTraining:
         self._take('zero')
 
 
-def test_training_iterations_add_up(benchmark, fake_clock, monkeypatch):
+def test_training_iterations_add_up(benchmarks, fake_clock, monkeypatch):
     """The train, profile and busy benchmarks' bookkeeping
-    (``_TrainingLoop.time``), on a fake clock: each part per iteration is
+    (``TrainingLoop.time``), on a fake clock: each part per iteration is
     its own time, the parts and the governor's step add up to the
     iteration, and every figure is per iteration of those asked for."""
     clock = fake_clock
     fake = _FakeTraining(clock)
-    monkeypatch.setattr(benchmark, 'os', Namespace(times=fake.times))
-    loop = object.__new__(benchmark._TrainingLoop)  # no model, no data
+    monkeypatch.setattr(benchmarks.map_model, 'os',
+                        Namespace(times=fake.times))
+    # no model, no data
+    loop = object.__new__(benchmarks.map_model.TrainingLoop)
     optim = Namespace(optim_context=fake.optim_context,
                       backward=fake.backward, zero_grad=fake.zero_grad,
                       step=lambda: fake._take('step'))

@@ -94,8 +94,8 @@ class _Field(torch.nn.Module):
     (20, 8, 1), (20, 8, 5), (3, 8, 4),
     (56, 8, 29)])  # 29 / 7 epochs of 7 steps: 29, not ceil(29.000000000000004)
 def test_busy_nerf_steps_are_the_iterations_asked_for(
-        benchmark, fake_clock, monkeypatch, frames, batch_frames, iters):
-    """``_NerfSteps.time(iters)`` runs the real :func:`train_nerf` (its
+        benchmarks, fake_clock, monkeypatch, frames, batch_frames, iters):
+    """``NerfSteps.time(iters)`` runs the real :func:`train_nerf` (its
     steps faked, 0.25 s each on the fake clock, the governor's step
     0.005 s): ``iters`` steps of ``batch_frames`` frames, each after a
     governor step, and the seconds per iteration are theirs."""
@@ -115,7 +115,7 @@ def test_busy_nerf_steps_are_the_iterations_asked_for(
 
     monkeypatch.setattr(nerf_training, 'training_step', step)
     tokens = [f's/{i:03d}' for i in range(frames)]
-    loop = object.__new__(benchmark._NerfSteps)  # no scene, no field
+    loop = object.__new__(benchmarks.mc_nerf.NerfSteps)  # no scene, no field
     loop.nerf, loop.governor = _Field(), Governor()
     loop.settings = NeRFTrainSettings(batch_frames=batch_frames)
     loop.pools = {t: LabelledRays(np.zeros((1, 3)), [[1.0, 0.0, 0.0]], [0],

@@ -38,8 +38,8 @@ def test_weak_labels_and_training_never_touch_the_gt(repo_root, tmp_path):
                PYTHONPATH=os.pathsep.join(
                    [FIREWALL, os.environ.get('PYTHONPATH', '')]))
     # the patches are in place: a GT producer raises
-    code, out = _run(repo_root, env, '-c', 'from projects.maprf.datasets.'
-                     'converters import frame_elements; '
+    code, out = _run(repo_root, env, '-c', 'from projects.maprf.'
+                     'data_preparation.converters import frame_elements; '
                      'frame_elements([], None, None)')
     assert code != 0 and 'GT firewall: frame_elements' in out
     os.remove(log)

@@ -11,6 +11,7 @@ import cv2
 import numpy as np
 import pytest
 
+from projects.maprf.data_preparation import prepare_synthetic
 from projects.maprf.datasets import SyntheticMapDataset
 from projects.maprf.evaluation import chamfer_ap
 from projects.maprf.label_generators import (IPMLabeler, LabelSetWriter,
@@ -33,7 +34,8 @@ def roots(tmp_path_factory):
     """A small hilly world, and a copy of it without its GT files."""
     base = tmp_path_factory.mktemp('labels')
     root = str(base / 'with_gt')
-    SyntheticMapDataset(root, 'train', dict(frames=20), dict(train=1))
+    prepare_synthetic(dict(data_root=root, world=dict(frames=20),
+                           scenes=dict(train=1)))
     blind = str(base / 'without_gt')
     shutil.copytree(root, blind)
     shutil.rmtree(osp.join(blind, 'gt'))
@@ -151,8 +153,8 @@ def test_elevation_beats_flat_on_hilly_ground(repo_root, tmp_path):
     112 x 63): 3D mAP 0.341 against 0.208, BEV 0.361 against 0.242; the
     labeller is deterministic, the margin asserted is 0.1."""
     root = str(tmp_path / 'hilly')
-    SyntheticMapDataset(root, 'train', dict(frames=20), dict(train=1),
-                        seed=HILLY_SEED, load_images=False)
+    prepare_synthetic(dict(data_root=root, world=dict(frames=20),
+                           scenes=dict(train=1), seed=HILLY_SEED))
     gt_file = str(tmp_path / 'gt_train.json')
     shutil.move(osp.join(root, 'gt', 'train.json'), gt_file)
     shutil.rmtree(osp.join(root, 'gt'))  # labels from 2D labels alone

@@ -1,5 +1,6 @@
-"""tools/nerf_oracle.py: the GT elements as a round's predictions (offsets,
-noise, drops and false elements as asked), a round from them whose
+"""tools/nerf_oracle.py (projects/maprf/analysis/oracle_round.py): the GT
+elements as a round's predictions (offsets, noise, drops and false
+elements as asked), a round from them whose
 untrained field gives labels on the elements, and a multi-view round that
 moves offset conditions nearer the truth, its conditions written beside
 it."""
@@ -11,12 +12,11 @@ import sys
 import numpy as np
 import pytest
 
+from projects.maprf.analysis import gt_predictions
+from projects.maprf.data_preparation import prepare_synthetic
 from projects.maprf.datasets import SyntheticMapDataset
 from projects.maprf.evaluation import chamfer_ap, element_distances
 from projects.maprf.structures import load_map_json
-
-sys.path.insert(0, osp.join(osp.dirname(__file__), '..', '..', 'tools'))
-from nerf_oracle import gt_predictions  # noqa: E402
 
 CONFIG = 'configs/mapqr/mapqr_tiny_synthetic_ipm.py'
 
@@ -33,6 +33,8 @@ def _world_options(root):
 @pytest.fixture(scope='module')
 def world(tmp_path_factory):
     root = str(tmp_path_factory.mktemp('oracle') / 'world')
+    prepare_synthetic(dict(data_root=root, world=dict(frames=20),
+                           scenes=dict(train=1, val=1)))
     dataset = SyntheticMapDataset(root, 'train', dict(frames=20),
                                   dict(train=1, val=1), load_images=False)
     return root, dataset

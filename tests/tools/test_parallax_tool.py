@@ -2,7 +2,8 @@ import json
 import subprocess
 import sys
 
-from projects.maprf.datasets.synthetic import WorldSettings, create_synthetic
+from projects.maprf.data_preparation.synthetic import (WorldSettings,
+                                                       create_synthetic)
 
 
 def test_plane_angles_of_a_world(repo_root, tmp_path):

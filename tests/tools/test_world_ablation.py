@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from projects.maprf.datasets.synthetic import WorldSettings
+from projects.maprf.data_preparation.synthetic import WorldSettings
 from projects.maprf.utils import add_runner_arguments, load_runner_config
 
 sys.path.insert(0, osp.join(osp.dirname(__file__), '..', '..', 'tools'))

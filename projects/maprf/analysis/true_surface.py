@@ -8,10 +8,10 @@ from typing import Mapping, Sequence
 import numpy as np
 import torch
 
-from ..datasets.av2.replay import load_av2_log
-from ..datasets.synthetic.create import GENERATOR
-from ..datasets.synthetic.generator import SPLIT_IDS
-from ..datasets.synthetic.scene import WorldSettings, build_scene
+from ..data_preparation.av2.replay import load_av2_log
+from ..data_preparation.synthetic.create import GENERATOR
+from ..data_preparation.synthetic.generator import SPLIT_IDS
+from ..data_preparation.synthetic.scene import WorldSettings, build_scene
 from ..geometry import HeightField, intersect_rays_height_field
 
 __all__ = ['scene_true_surface', 'true_points']

@@ -1,16 +1,26 @@
-"""SyntheticMapDataset: the embedded default world, made on first use."""
+"""SyntheticMapDataset: a split of the embedded synthetic world, read from
+its data root (made by ``tools/create_data.py synthetic``, or on first use
+by ``tools/train.py``: :func:`prepare_data_roots`)."""
 import os.path as osp
 from typing import Dict, Optional
 
-from mmengine.logging import print_log
-
 from ..registry import DATASETS
-from ..utils import process_rank
+from ..structures import provenance_mismatches
+from ..utils import read_json
 from .base_map_dataset import BaseMapDataset
-from .converters import check_settings
-from .synthetic import WorldSettings, create_synthetic, synthetic_meta
 
 __all__ = ['SyntheticMapDataset']
+
+
+def _stated(world: dict) -> dict:
+    """The world settings a config states, as the data root records them
+    (road features only where switched off; tuples as lists)."""
+    stated = dict(world)
+    features = {k: False for k, on in stated.pop('features', {}).items()
+                if not on}
+    if features:
+        stated['features'] = features
+    return stated
 
 
 @DATASETS.register_module()
@@ -18,11 +28,11 @@ class SyntheticMapDataset(BaseMapDataset):
     """A split of the synthetic world (sample contract of
     :class:`BaseMapDataset`).
 
-    If ``data_root`` has no info file for the split yet, the whole dataset
-    (every split in ``scenes``) is generated there first, from ``world``,
-    ``scenes`` and ``seed`` (rank 0 of a distributed run; the others wait).
-    Generation is resumable; a data root made with other settings is an
-    error.
+    The data root must exist (this class reads; it generates nothing):
+    ``tools/train.py`` makes a config's world on first use
+    (:func:`projects.maprf.data_preparation.prepare_data_roots`), as does
+    ``tools/create_data.py synthetic``. Every world setting given, the
+    scenes and the seed must be what the root records it was made with.
 
     Args:
         data_root (str): the dataset folder.
@@ -47,8 +57,12 @@ class SyntheticMapDataset(BaseMapDataset):
         test_mode (bool): mmengine's test mode.
     """
 
+    #: the default data root and scenes per split
+    DATA_ROOT = 'data/synthetic'
+    SCENES = dict(train=40, val=8)
+
     def __init__(self,
-                 data_root: str = 'data/synthetic',
+                 data_root: str = DATA_ROOT,
                  split: str = 'train',
                  world: Optional[dict] = None,
                  scenes: Optional[Dict[str, int]] = None,
@@ -64,24 +78,29 @@ class SyntheticMapDataset(BaseMapDataset):
                  labels2d_noise: Optional[dict] = None,
                  pipeline=(),
                  test_mode: bool = False):
-        scenes = dict(scenes or dict(train=40, val=8))
+        scenes = dict(scenes or self.SCENES)
         if split not in scenes:
             raise ValueError(f'split {split!r} is not among the scenes '
                              f'{scenes}')
-        settings = WorldSettings(**(world or {}))
-        check_settings(data_root, synthetic_meta(settings, scenes, seed))
         info_file = osp.join('infos', f'{split}.json')
         if not osp.exists(osp.join(data_root, info_file)):
-            # before or inside a process group, shared by scene: no
-            # process waits at a barrier while others generate
-            rank, world_size = process_rank()
-            print_log(f'Generating the synthetic world in {data_root} '
-                      f'(first use, process {rank} of {world_size}): '
-                      f'{scenes}', logger='current')
-            create_synthetic(data_root, settings, scenes, seed,
-                             progress=rank == 0, rank=rank,
-                             world_size=world_size)
+            raise FileNotFoundError(
+                f'{osp.join(data_root, info_file)}: the synthetic world is '
+                'not made there yet; make it with python tools/create_data.py'
+                f' synthetic --out {data_root} (tools/train.py makes a '
+                "config's world on first use)")
+        meta_file = osp.join(data_root, 'meta.json')
+        if osp.isfile(meta_file):
+            asked = dict(settings=_stated(world or {}), scenes=scenes,
+                         seed=seed)
+            problems = provenance_mismatches(
+                read_json(meta_file, 'data root description'), asked)
+            if problems:
+                raise ValueError(
+                    f'{meta_file}: the data root was made with other world '
+                    f'settings than asked: {"; ".join(problems)}; delete '
+                    'the folder or point data_root elsewhere')
         super().__init__(data_root, info_file, label_file, label_expect,
-                         min_label_coverage, supervised, num_points, load_images,
-                         load_labels2d, labels2d_dir, labels2d_noise,
-                         pipeline, test_mode)
+                         min_label_coverage, supervised, num_points,
+                         load_images, load_labels2d, labels2d_dir,
+                         labels2d_noise, pipeline, test_mode)

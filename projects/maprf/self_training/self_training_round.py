@@ -174,7 +174,9 @@ class SelfTrainingRound:
                    f'stage {stage!r} of {self.stages.root} (rank 0)')
         return False
 
-    def _timed(self, name, report, start):
+    def timed(self, name: str, report: dict, start: float) -> dict:
+        """Stage ``name``'s report with its ``seconds`` since ``start``
+        (a ``time.perf_counter`` reading), recorded in the round's report."""
         report = dict(report, seconds=round(time.perf_counter() - start, 1))
         self.report['stages'][name] = report
         return report
@@ -238,7 +240,7 @@ class SelfTrainingRound:
                          meta=dict(checkpoint=settings['checkpoint']))
         self.stages.finish('predict', settings,
                            [file, 'predictions.features.npz'],
-                           self._timed('predict', dict(
+                           self.timed('predict', dict(
                                frames=len(predictions),
                                elements=sum(len(p.elements) for p in
                                             predictions.values())), start))
@@ -281,7 +283,7 @@ class SelfTrainingRound:
             dump_matches(self.stages.path('matches.json'), matches,
                          dict(matcher=matcher.settings()))
             self.stages.finish('match', settings, ['matches.json'],
-                               self._timed('match', dict(
+                               self.timed('match', dict(
                                    kept=sum(len(m) for m in
                                             matches.values()),
                                    predictions=sum(m.num_predictions for m
@@ -297,7 +299,7 @@ class SelfTrainingRound:
             pools = dict(make_ray_pools(self.frames, self.settings.rays,
                                         self.progress))
             dump_ray_pools(self.stages.path('rays.npz'), pools)
-            self.stages.finish('rays', settings, ['rays.npz'], self._timed(
+            self.stages.finish('rays', settings, ['rays.npz'], self.timed(
                 'rays', dict(frames=len(pools), rays=sum(
                     len(p) for p in pools.values())), start))
         return settings
@@ -341,7 +343,7 @@ class SelfTrainingRound:
                 progress=self.progress, governor=self.governor)
             save_nerf(nerf, self.stages.path('nerf.pth'))
             self.stages.finish('nerf', settings, ['nerf.pth'],
-                               self._timed('nerf', report, start))
+                               self.timed('nerf', report, start))
         return settings
 
     def _labeler_type(self):
@@ -394,7 +396,7 @@ class SelfTrainingRound:
             report = {**labeler.stats, 'frames': stats['frames'],
                       'elements': stats['elements']}
             self.stages.finish('label', settings, [],
-                               self._timed('label', report, start))
+                               self.timed('label', report, start))
         return settings
 
     def run(self) -> dict:

@@ -9,7 +9,7 @@ import torch
 from mmengine.config import Config
 from mmengine.logging import MessageHub
 
-from projects.maprf.datasets.converters import load_rig
+from projects.maprf.data_preparation.converters import load_rig
 from projects.maprf.registry import MODELS
 from projects.maprf.structures import MapElements, MapPrediction, MapSample
 

@@ -6,7 +6,7 @@ import numpy as np
 import torch
 from mmengine.config import Config
 
-from projects.maprf.datasets.converters import load_rig
+from projects.maprf.data_preparation.converters import load_rig
 from projects.maprf.registry import MODELS
 from projects.maprf.self_training.stages import predict_with_features
 from projects.maprf.structures import MapSample

@@ -36,10 +36,10 @@ def _guarded_open(file, *args, **kwargs):
 
 def _install():
     import projects.maprf  # noqa: F401 (every module the tools use)
-    from projects.maprf.datasets.av2 import map_extractor
-    from projects.maprf.datasets.converters import world_element
-    from projects.maprf.datasets.nuscenes import map_expansion
-    from projects.maprf.datasets.synthetic import scene
+    from projects.maprf.data_preparation.av2 import map_extractor
+    from projects.maprf.data_preparation.converters import world_element
+    from projects.maprf.data_preparation.nuscenes import map_expansion
+    from projects.maprf.data_preparation.synthetic import scene
     from projects.maprf.structures import map_json
     producers = [scene.build_scene, world_element.frame_elements,
                  map_extractor.log_map_elements,
