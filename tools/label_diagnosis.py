@@ -52,27 +52,15 @@ import zipfile
 
 import numpy as np
 from mmengine.config import DictAction
-from tqdm import tqdm
 
-from projects.maprf.analysis import (band_means, instance_lift_errors,
-                                     offset_residuals, ray_lift_errors,
-                                     scene_true_surface, true_points)
-from projects.maprf.datasets import BaseMapDataset, dataset_scenes
-from projects.maprf.evaluation import chamfer_ap
-from projects.maprf.label_generators import fit_instances
+from projects.maprf.analysis import (LIFT_FIELDS, by_scene, diagnose,
+                                     lift_scenes, ray_figures)
+from projects.maprf.datasets import BaseMapDataset
 from projects.maprf.registry import LABEL_GENERATORS
-from projects.maprf.structures import (MAP_CLASSES, MapElements, MapJSONSample,
-                                       load_map_json)
-from projects.maprf.utils import atomic_write, dump_json_atomic, read_json
+from projects.maprf.structures import MAP_CLASSES, load_map_json
+from projects.maprf.utils import atomic_write, dump_json_atomic
 
 SETS = ('ipm', 'true')
-#: the cached arrays of each set, per frame
-_FIELDS = dict(ipm=('points', 'classes', 'instances'),
-               true=('points', 'classes', 'instances'),
-               rays=('classes', 'instances', 'height', 'sideways',
-                     'lateral'))
-#: the lateral bands of the rays' mean height error, ego y, metres
-BANDS = (-np.inf, -4.0, 0.0, 4.0, np.inf)
 
 
 def parse_args(argv=None):
@@ -102,43 +90,6 @@ def parse_args(argv=None):
     return parser.parse_args(argv)
 
 
-def lift(args, meta, dataset, labeler):
-    """Per set, frame token -> (points, classes, instances); for ``rays``,
-    frame token -> (classes, instances, height, sideways, lateral) of the
-    rays that meet both surfaces within the range (``lateral``: the true
-    point's ego y)."""
-    out = {name: {} for name in _FIELDS}
-    scenes = list(dataset_scenes(dataset))[:args.scenes]
-    frames = sum(len(s) for s in scenes)
-    bar = tqdm(total=frames, desc='lift', unit='frame', disable=args.quiet)
-    for scene in scenes:
-        ground = labeler.scene_ground_height(scene.data_meta)
-        surface = (labeler.scene_surface(scene.poses, ground)
-                   if labeler.uses_surface else None)
-        truth = scene_true_surface(meta, args.split, scene.name, args.log)
-        for info in scene.infos:
-            sample = scene.sample(info['token'])
-            others = [scene.sample(t)
-                      for t in labeler.neighbour_tokens(scene, info)]
-            rays, lifted, lifted_hit = labeler.cast_rays(
-                sample, others, surface, ground)
-            points, hit = true_points(rays.origins, rays.directions,
-                                      sample['ego2global'], truth,
-                                      labeler.max_distance)
-            token = info['token']
-            for name, keep, at in (('ipm', lifted_hit, lifted),
-                                   ('true', hit, points)):
-                out[name][token] = (at[keep], rays.classes[keep],
-                                    rays.instances[keep])
-            rows, height, sideways = ray_lift_errors(
-                lifted, points, lifted_hit & hit, labeler.pc_range)
-            out['rays'][token] = (rays.classes[rows], rays.instances[rows],
-                                  height, sideways, points[rows, 1])
-            bar.update()
-    bar.close()
-    return out
-
-
 def _cache_key(args, labeler):
     return json.dumps(dict(data=osp.abspath(args.data), split=args.split,
                            scenes=args.scenes, labeler=labeler.settings()),
@@ -152,7 +103,7 @@ def save_cache(path, key, lifted):
         arrays[f'{name}_tokens'] = np.array(tokens, dtype=str)
         arrays[f'{name}_counts'] = np.array(
             [len(frames[t][0]) for t in tokens], np.int64)
-        for i, field in enumerate(_FIELDS[name]):
+        for i, field in enumerate(LIFT_FIELDS[name]):
             arrays[f'{name}_{field}'] = np.concatenate(
                 [frames[t][i] for t in tokens])
     with atomic_write(path, 'wb') as f:
@@ -163,92 +114,17 @@ def load_cache(path, key):
     """The cached lifted points, or None where the cache is of other
     settings or made by an older version of this tool."""
     with np.load(path, allow_pickle=False) as data:
-        names = {f'{n}_{f}' for n, fields in _FIELDS.items()
+        names = {f'{n}_{f}' for n, fields in LIFT_FIELDS.items()
                  for f in fields + ('tokens', 'counts')}
         if str(data['key']) != key or not names <= set(data.files):
             return None
         lifted = {}
-        for name, fields in _FIELDS.items():
+        for name, fields in LIFT_FIELDS.items():
             ends = np.cumsum(data[f'{name}_counts'])[:-1]
             parts = [np.split(data[f'{name}_{f}'], ends) for f in fields]
             lifted[name] = {t: tuple(p[i] for p in parts) for i, t in
                             enumerate(data[f'{name}_tokens'].tolist())}
     return lifted
-
-
-def _summary(values):
-    values = np.concatenate(values) if values else np.zeros(0)
-    values = values[np.isfinite(values)]
-    if not len(values):
-        return dict(instances=0)
-    return dict(instances=len(values),
-                median=round(float(np.median(values)), 3),
-                p90=round(float(np.percentile(values, 90)), 3),
-                within_0_5=round(float(np.mean(values <= 0.5)), 3))
-
-
-def diagnose(frames, gt, pc_range, fit_options):
-    """The stages' figures of one point set (see the module's
-    description)."""
-    errors = {d: {c: [] for c in MAP_CLASSES} for d in (3, 2)}
-    counts = {c: dict(instances=0, elements=0, gt=0) for c in MAP_CLASSES}
-    labels = {}
-    for token, (points, classes, instances) in frames.items():
-        for dims in (3, 2):
-            for name, e in instance_lift_errors(points, classes, instances,
-                                                gt[token], pc_range,
-                                                dims).items():
-                errors[dims][name].append(e)
-        elements = (fit_instances(points, instances, classes, pc_range,
-                                  **fit_options) if len(points) else
-                    MapElements.empty(20, 3))
-        labels[token] = MapJSONSample.from_elements(token, elements)
-        for cls, name in enumerate(MAP_CLASSES):
-            counts[name]['instances'] += len(errors[3][name][-1])
-            counts[name]['elements'] += int((elements.labels == cls).sum())
-            counts[name]['gt'] += int((gt[token].labels == cls).sum())
-    result = dict(lift={f'{space}': {c: _summary(errors[d][c])
-                                     for c in MAP_CLASSES}
-                        for d, space in ((3, '3d'), (2, 'bev'))},
-                  grouping=counts, fit={})
-    subset = {t: gt[t] for t in frames}
-    for dims, space in ((3, '3d'), (2, 'bev')):
-        ap = chamfer_ap(labels, subset, dims=dims)
-        result['fit'][space] = dict(
-            mAP=round(float(ap.mAP), 4),
-            AP={c: round(float(ap.class_AP[c]), 4) for c in MAP_CLASSES})
-    return result
-
-
-def ray_figures(frames):
-    """Per class, the rays' lift errors against the true surface (see the
-    module's description)."""
-    parts = list(frames.values())
-    classes, instances, height, sideways, lateral = (
-        np.concatenate([p[i] for p in parts]) if parts else np.zeros(0)
-        for i in range(5))
-    frame = np.repeat(np.arange(len(parts)), [len(p[0]) for p in parts])
-    out = {}
-    for cls, name in enumerate(MAP_CLASSES):
-        rows = classes == cls
-        if not rows.any():
-            out[name] = dict(rays=0)
-            continue
-        size = np.abs(height[rows])
-        left = np.abs(offset_residuals(
-            height[rows], frame[rows] * (int(instances.max()) + 1) +
-            instances[rows]))
-        out[name] = dict(
-            rays=int(rows.sum()),
-            height_median=round(float(np.median(size)), 3),
-            height_p90=round(float(np.percentile(size, 90)), 3),
-            height_p90_per_instance_offset=round(
-                float(np.percentile(left, 90)), 3),
-            bev_over_1m=round(float(np.mean(sideways[rows] > 1.0)), 3),
-            height_mean_by_band=[
-                None if v is None else round(v, 3)
-                for v in band_means(height[rows], lateral[rows], BANDS)])
-    return out
 
 
 def table(figures) -> str:
@@ -308,14 +184,6 @@ def scene_table(figures) -> str:
     return '\n'.join(rows)
 
 
-def by_scene(frames):
-    """Frame token -> value, split by scene (tokens ``<scene>/<frame>``)."""
-    out = {}
-    for token, value in frames.items():
-        out.setdefault(token.rsplit('/', 1)[0], {})[token] = value
-    return out
-
-
 def main(argv=None):
     args = parse_args(argv)
     cfg = dict(type='IPMLabeler', mode=args.mode,
@@ -323,8 +191,6 @@ def main(argv=None):
     cfg.update(args.options)
     try:
         labeler = LABEL_GENERATORS.build(cfg)
-        meta = read_json(osp.join(args.data, 'meta.json'),
-                         'data root description')
         dataset = BaseMapDataset(args.data,
                                  osp.join('infos', f'{args.split}.json'),
                                  load_images=False)
@@ -350,7 +216,8 @@ def main(argv=None):
         print(f'lifted points from {args.cache}', file=sys.stderr)
     else:
         try:
-            lifted = lift(args, meta, dataset, labeler)
+            lifted = lift_scenes(dataset, labeler, args.split, args.scenes,
+                                 args.log, not args.quiet)
         except ValueError as e:
             sys.exit(f'error: {e}')
         if args.cache:
