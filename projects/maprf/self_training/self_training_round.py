@@ -19,7 +19,6 @@ poses (and the previous round's label set, given as an argument, for
 the hierarchical matcher).
 """
 import copy
-import hashlib
 import json
 import os
 import os.path as osp
@@ -35,61 +34,14 @@ from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS, MATCHERS, MODELS
 from ..structures import (data_identity, dump_predictions, features_file,
                           load_map_json, load_predictions, weak_label_problem)
-from ..utils import ThreadGovernor, dump_json_atomic, wait_until
+from ..utils import ThreadGovernor, dump_json_atomic, file_digest, wait_until
+from .round_outputs import load_round
 from .settings import SelfTrainingSettings, plain_section
 from .stages import (StageFolder, dump_matches, dump_ray_pools, load_matches,
-                     load_nerf, load_ray_pools, make_ray_pools, match_split,
+                     load_ray_pools, make_ray_pools, match_split,
                      predict_split, save_nerf, train_nerf)
 
-__all__ = ['SelfTrainingRound', 'file_digest', 'load_round',
-           'with_self_training']
-
-
-def file_digest(path: str) -> str:
-    """The first 16 hex digits of a file's SHA-256 (what identifies a
-    checkpoint in provenance)."""
-    digest = hashlib.sha256()
-    with open(path, 'rb') as f:
-        for block in iter(lambda: f.read(1 << 20), b''):
-            digest.update(block)
-    return digest.hexdigest()[:16]
-
-
-def with_self_training(cfg: Config, section_file: str) -> Config:
-    """``cfg`` given the ``self_training`` section of ``section_file``
-    where it has none of its own (in place; e.g. a map model's config run
-    as a round by a tool).
-
-    Returns:
-        Config: ``cfg``.
-    """
-    if 'self_training' not in cfg:
-        section = Config.fromfile(section_file).self_training
-        cfg.merge_from_dict(dict(self_training=section.to_dict()))
-    return cfg
-
-
-def load_round(folder: str, device: str = 'cpu'):
-    """The trained MC-NeRF of a round's stage folder, with the frames'
-    predictions and matches.
-
-    Args:
-        folder (str): the round's folder (``LABELS.json.round``) after its
-            ``nerf`` stage.
-        device (str): where the field goes.
-
-    Returns:
-        tuple: ``nerf`` (MCNeRF, eval mode), ``predictions`` and
-        ``matches`` (token -> MapPrediction / InstanceMatches).
-
-    Raises:
-        FileNotFoundError: the folder has no trained field.
-    """
-    stages = StageFolder(folder)
-    nerf = MODELS.build(copy.deepcopy(stages.settings('nerf')['nerf']))
-    load_nerf(nerf.to(device), stages.path('nerf.pth'))
-    return (nerf, load_predictions(stages.path('predictions.json')),
-            load_matches(stages.path('matches.json')))
+__all__ = ['SelfTrainingRound']
 
 
 def _jsonable(data):
@@ -282,13 +234,11 @@ class SelfTrainingRound:
                 labels, self.progress)
             dump_matches(self.stages.path('matches.json'), matches,
                          dict(matcher=matcher.settings()))
+            counts = dict(
+                kept=sum(len(m) for m in matches.values()),
+                predictions=sum(m.num_predictions for m in matches.values()))
             self.stages.finish('match', settings, ['matches.json'],
-                               self.timed('match', dict(
-                                   kept=sum(len(m) for m in
-                                            matches.values()),
-                                   predictions=sum(m.num_predictions for m
-                                                   in matches.values())),
-                                   start))
+                               self.timed('match', counts, start))
         return settings
 
     def rays(self) -> dict:
@@ -419,4 +369,3 @@ class SelfTrainingRound:
             dump_json_atomic(self.report, self.stages.path('report.json'),
                              indent=1)
         return self.report
-

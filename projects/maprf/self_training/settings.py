@@ -18,7 +18,7 @@ from typing import Optional, Tuple
 from mmengine.config import Config
 
 __all__ = ['NeRFTrainSettings', 'PredictSettings', 'RaySettings',
-           'SelfTrainingSettings', 'plain_section']
+           'SelfTrainingSettings', 'plain_section', 'with_self_training']
 
 
 def plain_section(section) -> dict:
@@ -197,3 +197,17 @@ class SelfTrainingSettings:
             nerf_train=NeRFTrainSettings.from_dict(section.get('nerf_train')),
             predict=_build(PredictSettings, section.get('predict'),
                            'predict'))
+
+
+def with_self_training(cfg: Config, section_file: str) -> Config:
+    """``cfg`` given the ``self_training`` section of ``section_file``
+    where it has none of its own (in place; e.g. a map model's config run
+    as a round by a tool).
+
+    Returns:
+        Config: ``cfg``.
+    """
+    if 'self_training' not in cfg:
+        section = Config.fromfile(section_file).self_training
+        cfg.merge_from_dict(dict(self_training=section.to_dict()))
+    return cfg

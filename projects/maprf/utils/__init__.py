@@ -1,4 +1,4 @@
-from .fileio import atomic_write, dump_json_atomic, read_json
+from .fileio import atomic_write, dump_json_atomic, file_digest, read_json
 from .image_io import read_image
 from .path_names import check_path_name
 from .runner_cli import add_runner_arguments, load_runner_config
@@ -6,7 +6,8 @@ from .shared_work import process_rank, wait_until
 from .thread_governor import ThreadGovernor, governed
 
 __all__ = [
-    'atomic_write', 'dump_json_atomic', 'read_json', 'read_image',
+    'atomic_write', 'dump_json_atomic', 'file_digest', 'read_json',
+    'read_image',
     'check_path_name', 'add_runner_arguments', 'load_runner_config',
     'process_rank', 'wait_until', 'ThreadGovernor', 'governed'
 ]

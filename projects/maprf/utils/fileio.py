@@ -2,11 +2,12 @@
 file) and JSON reading whose errors name the file."""
 import contextlib
 import gzip
+import hashlib
 import json
 import os
 import tempfile
 
-__all__ = ['atomic_write', 'dump_json_atomic', 'read_json']
+__all__ = ['atomic_write', 'dump_json_atomic', 'file_digest', 'read_json']
 
 
 def _umask():
@@ -83,3 +84,13 @@ def read_json(path, what: str = 'JSON file'):
             gzip.BadGzipFile) as e:
         raise ValueError(f'{path} ({what}): not valid JSON ({e}); a '
                          'truncated or corrupt file?') from None
+
+
+def file_digest(path: str) -> str:
+    """The first 16 hex digits of a file's SHA-256 (what identifies a
+    checkpoint in provenance)."""
+    digest = hashlib.sha256()
+    with open(path, 'rb') as f:
+        for block in iter(lambda: f.read(1 << 20), b''):
+            digest.update(block)
+    return digest.hexdigest()[:16]
