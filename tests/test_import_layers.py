@@ -187,6 +187,49 @@ def test_the_gt_rule_catches_a_training_module_that_imports_the_gt(
     assert 'projects.maprf.data_preparation.synthetic.scene' in problems[0]
 
 
+#: the evaluators' reader of the 3D GT (``evaluation/gt_reader.py``)
+GT_READERS = ('load_gt', 'gt_reader')
+
+
+def gt_reader_imports(root, training=TRAINING, readers=GT_READERS):
+    """One message per import of the GT reader by name (``from ... import
+    load_gt``, or its module) in a training unit of the package folder
+    ``root``."""
+    found = []
+    for unit in training:
+        for path in sorted((root / unit).rglob('*.py')):
+            for node in ast.walk(ast.parse(path.read_text(), str(path))):
+                names = ([a.name for a in node.names] if isinstance(
+                    node, ast.ImportFrom) else [])
+                names += ([node.module or ''] if isinstance(
+                    node, ast.ImportFrom) else [])
+                names += ([a.name for a in node.names] if isinstance(
+                    node, ast.Import) else [])
+                hits = [n for n in names
+                        if n.rsplit('.', 1)[-1] in readers]
+                found += [f'projects/maprf/{path.relative_to(root)}:'
+                          f'{node.lineno} imports {hit}: a training path '
+                          f'({unit}) does not read the GT' for hit in hits]
+    return found
+
+
+def test_no_training_path_imports_the_gt_reader(tmp_path):
+    """Only evaluators and analysis read the GT (``load_gt``); the rule
+    names a training module made to import it."""
+    import shutil
+    assert not gt_reader_imports(PACKAGE_ROOT), '\n'.join(
+        gt_reader_imports(PACKAGE_ROOT))
+    root = tmp_path / 'maprf'
+    shutil.copytree(PACKAGE_ROOT, root,
+                    ignore=shutil.ignore_patterns('__pycache__'))
+    target = root / 'matchers' / 'hierarchical_matcher.py'
+    target.write_text(target.read_text()
+                      + '\n\nfrom ..evaluation import load_gt  # noqa\n')
+    problems = gt_reader_imports(root)
+    assert len(problems) == 1 and problems[0].startswith(
+        'projects/maprf/matchers/hierarchical_matcher.py:'), problems
+
+
 def test_the_package_keeps_the_doc_floors():
     """Every unit of the package is on one floor of the doc, and no
     module imports its own floor or one above."""

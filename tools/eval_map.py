@@ -20,7 +20,8 @@ import sys
 import time
 
 from projects.maprf.evaluation import (chamfer_ap, element_distances,
-                                       format_ap_table, format_distance_table)
+                                       format_ap_table, format_distance_table,
+                                       load_gt)
 from projects.maprf.structures import MapJSONError, load_map_json
 from projects.maprf.utils import dump_json_atomic
 
@@ -55,7 +56,7 @@ def parse_args(argv=None):
 def main(argv=None):
     args = parse_args(argv)
     try:
-        pred, gt = load_map_json(args.pred), load_map_json(args.gt)
+        pred, gt = load_map_json(args.pred), load_gt(args.gt)
     except (MapJSONError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     dims = args.dims or min(pred.dims, gt.dims)

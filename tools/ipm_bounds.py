@@ -30,12 +30,11 @@ import torch
 from projects.maprf.analysis import scene_true_surface, true_points
 from projects.maprf.datasets import BaseMapDataset
 from projects.maprf.data_preparation.synthetic.create import GENERATOR
-from projects.maprf.evaluation import chamfer_ap
+from projects.maprf.evaluation import chamfer_ap, load_gt
 from projects.maprf.geometry import intersect_rays_plane
 from projects.maprf.label_generators import (GroundModel, IPMLabeler,
                                              fit_instances)
-from projects.maprf.structures import (LabelledRays, MapElements,
-                                       MapJSONSample, load_map_json)
+from projects.maprf.structures import LabelledRays, MapElements, MapJSONSample
 from projects.maprf.utils import read_json
 
 SETS = ('true_surface', 'ideal_planes', 'ideal_drive_ground',
@@ -103,8 +102,7 @@ def main(argv=None):
         dataset = BaseMapDataset(args.data,
                                  osp.join('infos', f'{args.split}.json'),
                                  load_images=False)
-        gt = load_map_json(osp.join(args.data, 'gt',
-                                    f'{args.split}.json')).samples
+        gt = load_gt(osp.join(args.data, 'gt', f'{args.split}.json')).samples
     except (FileNotFoundError, ValueError) as e:
         sys.exit(f'error: {e}')
     labeler = IPMLabeler(ground_height=0.0)  # the synthetic ego origin

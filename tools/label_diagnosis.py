@@ -56,8 +56,9 @@ from mmengine.config import DictAction
 from projects.maprf.analysis import (LIFT_FIELDS, by_scene, diagnose,
                                      lift_scenes, ray_figures)
 from projects.maprf.datasets import BaseMapDataset
+from projects.maprf.evaluation import load_gt
 from projects.maprf.registry import LABEL_GENERATORS
-from projects.maprf.structures import MAP_CLASSES, load_map_json
+from projects.maprf.structures import MAP_CLASSES
 from projects.maprf.utils import atomic_write, dump_json_atomic
 
 SETS = ('ipm', 'true')
@@ -194,8 +195,7 @@ def main(argv=None):
         dataset = BaseMapDataset(args.data,
                                  osp.join('infos', f'{args.split}.json'),
                                  load_images=False)
-        gt = load_map_json(osp.join(args.data, 'gt',
-                                    f'{args.split}.json')).samples
+        gt = load_gt(osp.join(args.data, 'gt', f'{args.split}.json')).samples
     except (TypeError, ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     names = {info['token'].rsplit('/', 1)[0] for info in dataset.data_list}

@@ -22,7 +22,8 @@ import sys
 
 from projects.maprf.analysis import segment_parallax
 from projects.maprf.datasets import BaseMapDataset
-from projects.maprf.structures import MapJSONError, load_map_json
+from projects.maprf.evaluation import load_gt
+from projects.maprf.structures import MapJSONError
 from projects.maprf.utils import dump_json_atomic
 
 
@@ -46,7 +47,7 @@ def main(argv=None):
     try:
         frames = BaseMapDataset(args.data, f'infos/{args.split}.json',
                                 load_images=False, load_labels2d=False)
-        gt = load_map_json(f'{args.data}/gt/{args.split}.json')
+        gt = load_gt(f'{args.data}/gt/{args.split}.json')
         figures = segment_parallax(frames, gt, args.offsets, args.camera,
                                    args.every, args.range)
     except (MapJSONError, FileNotFoundError, ValueError) as e:

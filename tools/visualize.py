@@ -21,6 +21,7 @@ import sys
 import torch
 
 from projects.maprf.datasets import BaseMapDataset
+from projects.maprf.evaluation import load_gt
 from projects.maprf.self_training import load_round
 from projects.maprf.structures import load_map_json
 from projects.maprf.visualization import (draw_frame, draw_label_comparison,
@@ -92,7 +93,7 @@ def main(argv=None):
                  if args.token else args.index)
         sample = dataset[index]
         gt_file = osp.join(args.data_root, 'gt', f'{args.split}.json')
-        gt = (load_map_json(gt_file).samples.get(sample['token'])
+        gt = (load_gt(gt_file).samples.get(sample['token'])
               if osp.exists(gt_file) else None)
         pred = (load_map_json(args.pred).samples.get(sample['token'])
                 if args.pred else None)

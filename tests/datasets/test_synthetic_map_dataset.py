@@ -12,7 +12,7 @@ from projects.maprf.data_preparation import (prepare_data_roots,
                                              prepare_synthetic)
 from projects.maprf.datasets import SyntheticMapDataset
 from projects.maprf.registry import DATASETS
-from projects.maprf.structures import (MapJSONSample, dump_map_json)
+from projects.maprf.structures import GTAccessError, MapJSONSample, dump_map_json
 
 WORLD = dict(image_scale=0.03, frames=20)
 SCENES = dict(train=1, val=1)
@@ -140,9 +140,25 @@ def test_label_sets_made_otherwise_are_refused(data_root, tmp_path):
 
 def test_weak_datasets_refuse_the_gt_and_oracle_sets(data_root, tmp_path):
     gt = os.path.join(data_root, 'gt', 'train.json')
-    with pytest.raises(ValueError, match='records no weak labeller') as info:
+    with pytest.raises(GTAccessError, match='weakly supervised dataset') as \
+            info:  # refused before it is read
         SyntheticMapDataset(data_root, 'train', WORLD, SCENES, label_file=gt)
-    assert gt in str(info.value) and 'supervised=True' in str(info.value)
+    assert gt in str(info.value)
+    # a copy elsewhere keeps the GT's mark; one without it records no
+    # weak labeller
+    marked = str(tmp_path / 'labels.json')
+    shutil.copy(gt, marked)
+    with pytest.raises(GTAccessError, match=marked):
+        SyntheticMapDataset(data_root, 'train', WORLD, SCENES,
+                            label_file=marked)
+    unmarked = str(tmp_path / 'unmarked.json')
+    raw = json.load(open(gt))
+    del raw['meta']['ground_truth']
+    json.dump(raw, open(unmarked, 'w'))
+    with pytest.raises(ValueError, match='records no weak labeller') as info:
+        SyntheticMapDataset(data_root, 'train', WORLD, SCENES,
+                            label_file=unmarked)
+    assert 'supervised=True' in str(info.value)
     dataset = SyntheticMapDataset(data_root, 'train', WORLD, SCENES,
                                   label_file=gt, supervised=True)
     assert len(dataset[0]['labels3d'])

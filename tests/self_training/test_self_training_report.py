@@ -1,14 +1,10 @@
-"""The self-training report: validation metrics in its shape, label-set
-quality against a GT file, and the three files it writes."""
+"""The self-training report: validation metrics in its shape and the
+three files it writes."""
 import json
 import os.path as osp
 
-import numpy as np
-import pytest
-
-from projects.maprf.self_training import (label_quality, load_report,
-                                          val_scores, write_report)
-from projects.maprf.structures import MapJSONSample, dump_map_json
+from projects.maprf.self_training import (load_report, val_scores,
+                                          write_report)
 
 CLASSES = ('divider', 'ped_crossing', 'boundary')
 
@@ -26,26 +22,6 @@ def test_val_scores_from_the_metric_keys():
                                                  boundary=0.1))
     assert scores['bev']['AP']['divider'] == 0.7
     assert val_scores({'other/3d/mAP': 1.0}) == {}
-
-
-def _frames(path, shift):
-    line = np.stack([np.linspace(0, 20, 20), np.full(20, 2.0),
-                     np.zeros(20)], 1)
-    dump_map_json(path, [MapJSONSample(f's/{i:03d}', np.array([0, 2]),
-                                       [line + shift, line - [0, 6, 0]
-                                        + shift]) for i in range(3)],
-                  with_scores=False)
-
-
-@pytest.mark.parametrize('shift,expected', [(0.0, 1.0), (3.0, 0.0)])
-def test_label_quality(tmp_path, shift, expected):
-    gt, labels = str(tmp_path / 'gt.json'), str(tmp_path / 'labels.json')
-    _frames(gt, 0.0)
-    _frames(labels, np.array([0.0, shift, 0.0]))
-    quality = label_quality(labels, gt)
-    assert set(quality) == {'bev', '3d'}
-    assert quality['3d']['AP']['divider'] == pytest.approx(expected)
-    assert quality['3d']['AP']['ped_crossing'] == 0.0  # no crossing in GT
 
 
 def test_report_files(tmp_path):

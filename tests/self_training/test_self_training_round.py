@@ -51,11 +51,16 @@ def test_a_matcher_never_matches_against_the_gt(repo_root, round_inputs,
                                                 tmp_path):
     """A matcher that reads the previous label set refuses one that no
     weak labeller made (here a copy of the GT, as a *_gt.py config would
-    hand it), naming the file."""
+    hand it), naming the file; the GT itself is not even read."""
+    import json
+    import os
+    import shutil
+
     import numpy as np
     import pytest
 
-    from projects.maprf.structures import MapJSONSample, dump_map_json
+    from projects.maprf.structures import (GT_MARKER, GTAccessError,
+                                           MapJSONSample, dump_map_json)
     root, checkpoint = round_inputs
     init_default_scope('maprf')
     cfg = Config.fromfile(f'{repo_root}/configs/maprf/ablations/'
@@ -72,6 +77,19 @@ def test_a_matcher_never_matches_against_the_gt(repo_root, round_inputs,
         SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
                           previous_labels=gt_like, progress=False).run()
     assert gt_like in str(info.value)
+    # a file in a gt/ folder, or marked as the GT wherever it lies, is
+    # refused before it is read (the round's weak-supervision scope)
+    os.makedirs(tmp_path / 'gt')
+    for path in (str(tmp_path / 'gt' / 'train.json'),
+                 str(tmp_path / 'marked.json')):
+        shutil.copy(gt_like, path)
+        if 'marked' in path:
+            raw = json.load(open(path))
+            raw['meta'][GT_MARKER] = True
+            json.dump(raw, open(path, 'w'))
+        with pytest.raises(GTAccessError, match='self-training round 1'):
+            SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
+                              previous_labels=path, progress=False).run()
     # the round never falls back to the config's training label set
     cfg.train_dataloader.dataset.label_file = gt_like
     with pytest.raises(ValueError, match='give the round its '

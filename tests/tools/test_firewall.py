@@ -41,7 +41,16 @@ def test_weak_labels_and_training_never_touch_the_gt(repo_root, tmp_path):
     code, out = _run(repo_root, env, '-c', 'from projects.maprf.'
                      'data_preparation.converters import frame_elements; '
                      'frame_elements([], None, None)')
-    assert code != 0 and 'GT firewall: frame_elements' in out
+    assert code != 0 and 'GT firewall: projects.maprf.data_preparation.' \
+        'converters.world_element.frame_elements' in out
+    # and so does any read of the GT folder, whatever the reader
+    for reader in ("import pathlib; pathlib.Path('{}/train.json')"
+                   '.read_text()', "import numpy; numpy.load('{}/x.npy')",
+                   "import os; os.listdir('{}')",
+                   "import cv2; cv2.imread('{}/x.png')"):
+        code, out = _run(repo_root, env, '-c', reader.format(
+            osp.join(root, 'gt')))
+        assert code != 0 and 'GT firewall: ' in out, reader
     os.remove(log)
 
     labels = str(tmp_path / 'ipm.json')

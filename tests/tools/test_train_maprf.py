@@ -153,14 +153,24 @@ def test_killed_in_a_stage_and_resumed(repo_root, loop, tmp_path, stage):
                                   'round_1', 'labels.json'))
 
 
+def _firewall(root, log):
+    """The environment of a process behind the GT firewall."""
+    return dict(MAPRF_FIREWALL_LOG=log, MAPRF_FIREWALL_GT=osp.join(root, 'gt'),
+                PYTHONPATH=os.pathsep.join([osp.join(HERE, 'firewall'),
+                                            os.environ.get('PYTHONPATH', '')]))
+
+
 def test_two_processes(repo_root, loop, tmp_path):
+    """Both processes of the run (and the launcher) behind the GT
+    firewall."""
     root, _, _ = loop
     work = str(tmp_path / 'work')
     with socket.socket() as s:
         s.bind(('127.0.0.1', 0))
         port = s.getsockname()[1]
+    log = str(tmp_path / 'firewall.log')
     env = dict(os.environ, OMP_NUM_THREADS='1', PYTHON=sys.executable,
-               PORT=str(port))
+               PORT=str(port), **_firewall(root, log))
     proc = subprocess.run(
         ['bash', 'tools/dist_train.sh', CONFIG, '2', '--work-dir', work,
          '--cfg-options', *_options(root)], cwd=repo_root, env=env,
@@ -168,6 +178,9 @@ def test_two_processes(repo_root, loop, tmp_path):
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
     assert 'Distributed training: True' in out
+    assert not osp.exists(log)  # nothing asked for the GT
+    with open(log + '.installed') as f:
+        assert len(set(f.read().split())) >= 3  # launcher and two ranks
     labels = osp.join(work, 'self_training', 'round_1', 'labels.json')
     assert len(load_map_json(labels).samples) == 40
     # one process, the same round-0 model: the same round outputs
@@ -182,3 +195,43 @@ def test_two_processes(repo_root, loop, tmp_path):
         capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-4000:]
     _same_labels(labels, single)
+
+
+@pytest.mark.parametrize('variant', [
+    # the hierarchical matcher against the previous (IPM) label set, and
+    # the labeler's IPM fallback
+    (CONFIG, 'self_training.matcher.max_geometric_cost', '--matcher',
+     'HierarchicalMatcher', '--previous-labels', 'IPM', '--cfg-options',
+     'self_training.labeler.fallback=ipm',
+     'self_training.matcher.max_points_cost=100.0'),
+    # the predictions as labels (no field)
+    ('configs/maprf/ablations/maprf_no_nerf.py', 'self_training.labeler.',
+     '--cfg-options'),
+    # the multi-view labeler with its IPM anchors and compare
+    ('configs/maprf/maprf_multi_view.py', 'self_training.labeler.',
+     '--cfg-options')],
+    ids=['hierarchical-ipm-fallback', 'prediction-labels', 'multi-view'])
+def test_other_rounds_behind_the_firewall(repo_root, loop, tmp_path,
+                                          variant):
+    """The round's other matchers and labelers, from the loop's round-0
+    model, read no GT (``variant``: the config, the loop's options it
+    does not take, the tool's arguments)."""
+    root, work, _ = loop
+    config, unused, *args = variant
+    args = [f'{root}/labels/ipm.json' if a == 'IPM' else a for a in args]
+    options = [o for o in _options(root) if not o.startswith(
+        ('custom_hooks', 'train_cfg', 'default_hooks', 'val', 'test',
+         unused))]
+    log = str(tmp_path / 'firewall.log')
+    out = str(tmp_path / 'labels.json')
+    proc = subprocess.run(
+        [sys.executable, 'tools/make_labels.py', 'nerf', '--config', config,
+         '--checkpoint', osp.join(work, 'self_training', 'round_0',
+                                  'map.pth'), '--out', out, '--quiet',
+         *args, *options], cwd=repo_root,
+        env=dict(os.environ, OMP_NUM_THREADS='1', **_firewall(root, log)),
+        capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    assert len(load_map_json(out).samples) == 40
+    assert not osp.exists(log)
+    assert osp.isfile(log + '.installed')

@@ -56,10 +56,11 @@ def _nerf_scene(args, root):
     from projects.maprf.data_preparation.synthetic import (WorldSettings,
                                                            create_synthetic)
     from projects.maprf.datasets import BaseMapDataset
+    from projects.maprf.evaluation import load_gt
     from projects.maprf.registry import MODELS
     from projects.maprf.self_training import SelfTrainingSettings
     from projects.maprf.self_training.stages import make_ray_pools
-    from projects.maprf.structures import MapPrediction, load_map_json
+    from projects.maprf.structures import MapPrediction
     spec = SelfTrainingSettings.from_config(
         Config.fromfile(args.self_training).self_training)
     torch.manual_seed(args.seed)
@@ -70,7 +71,7 @@ def _nerf_scene(args, root):
     dataset = BaseMapDataset(root, 'infos/train.json', load_images=False)
     pools = dict(make_ray_pools(dataset, spec.rays, progress=False))
     frames = [dataset[i] for i in range(len(dataset))]
-    gt = load_map_json(f'{root}/gt/train.json')
+    gt = load_gt(f'{root}/gt/train.json')
     conditions = [MapPrediction(
         f['token'], gt.samples[f['token']].to_elements(20),
         rng.normal(size=(len(gt.samples[f['token']]), 64)).astype(

@@ -19,10 +19,11 @@ import time
 
 import numpy as np
 
+from ..evaluation import load_gt
 from ..self_training import SelfTrainingRound
 from ..structures import (MAP_CLASSES, MapElements, MapJSONSample,
                           MapPrediction, dump_map_json, dump_predictions,
-                          load_map_json, load_predictions)
+                          load_predictions)
 
 __all__ = ['OracleRound', 'gt_predictions', 'write_conditions']
 
@@ -98,6 +99,8 @@ class OracleRound(SelfTrainingRound):
                          governor=governor)
         self.oracle = oracle
         self.gt_file = gt_file
+        # read here: the round's stages run in the weak-supervision scope
+        self.gt = load_gt(gt_file)
         # the set records it was made from the GT: training refuses it
         self.extra_provenance.update(oracle=oracle)
 
@@ -108,7 +111,7 @@ class OracleRound(SelfTrainingRound):
         if self.stages.done('predict', settings) is None:
             start = time.perf_counter()
             predictions = gt_predictions(
-                load_map_json(self.gt_file), self.frames.data_list,
+                self.gt, self.frames.data_list,
                 self.frames.num_points, **self.oracle)
             dump_predictions(self.stages.path('predictions.json'),
                              predictions, meta=dict(oracle=self.oracle))

@@ -26,7 +26,7 @@ from mmengine.dataset import BaseDataset
 from ..structures import (MAP_CLASSES, MapElements, data_identity,
                           labels2d_file_names, load_map_json,
                           provenance_mismatches, weak_label_problem)
-from ..utils import read_image, read_json
+from ..utils import read_image, read_json, weak_supervision
 from .info_schema import check_frame, label_geometry
 from .label_checks import check_labels2d
 from .labels2d_noise import Labels2DNoise
@@ -166,7 +166,12 @@ class BaseMapDataset(BaseDataset):
         if label_file is None:
             self._labels, self.label_file = {}, None
             return
-        labels = load_map_json(label_file)
+        if self.supervised:
+            labels = load_map_json(label_file)
+        else:
+            with weak_supervision(f'the weakly supervised dataset '
+                                  f'({self.data_root}, split {self.split})'):
+                labels = load_map_json(label_file)
         problems = provenance_mismatches(labels.meta, self._expected(
             labels.meta, expect))
         if problems:

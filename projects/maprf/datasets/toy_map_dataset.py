@@ -14,8 +14,8 @@ import torch
 from torch.utils.data import Dataset
 
 from ..registry import DATASETS
-from ..structures import (MAP_CLASSES, MapElements, MapJSONSample,
-                          dump_map_json, resample_polylines)
+from ..structures import (GT_MARKER, MAP_CLASSES, MapElements,
+                          MapJSONSample, dump_map_json, resample_polylines)
 
 __all__ = ['ToyMapDataset']
 
@@ -83,8 +83,8 @@ class ToyMapDataset(Dataset):
                 self.gt_file,
                 (MapJSONSample.from_elements(token, elements)
                  for token, (_, elements) in zip(self.tokens, self.frames)),
-                meta=dict(source=f'ToyMapDataset(seed={seed}, '
-                          f'split={split!r})'),
+                meta={'source': f'ToyMapDataset(seed={seed}, split='
+                      f'{split!r})', GT_MARKER: True},
                 with_scores=False)
 
     @staticmethod

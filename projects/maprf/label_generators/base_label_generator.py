@@ -7,6 +7,7 @@ from tqdm import tqdm
 
 from ..datasets.scene_frames import SceneFrames, dataset_scenes
 from ..structures import MapElements
+from ..utils import weak_supervision
 
 __all__ = ['BaseLabelGenerator']
 
@@ -18,7 +19,9 @@ class BaseLabelGenerator(metaclass=ABCMeta):
 
     Subclasses set :attr:`label_set` and implement :meth:`settings` and
     :meth:`label_scene`; :class:`LabelSetWriter` writes what
-    :meth:`label_scenes` yields.
+    :meth:`label_scenes` yields. :meth:`label_scene` runs in the
+    weak-supervision scope: a GT read there raises
+    :class:`GTAccessError`.
     """
 
     #: the label sets' name in their provenance (``meta.label_set``)
@@ -75,7 +78,8 @@ class BaseLabelGenerator(metaclass=ABCMeta):
                   disable=not progress) as bar:
             for scene in scenes:
                 try:
-                    labels = self.label_scene(scene)
+                    with weak_supervision(self.description()):
+                        labels = self.label_scene(scene)
                 except (ValueError, IndexError, KeyError) as e:
                     raise ValueError(f'scene {scene.name}: {e}') from e
                 bar.update(len(scene))

@@ -5,8 +5,7 @@ from .round_outputs import load_round
 from .round_pictures import draw_round_sample
 from .round_schedule import RoundSchedule
 from .self_training_hook import SelfTrainingHook
-from .self_training_report import (label_quality, load_report, val_scores,
-                                   write_report)
+from .self_training_report import load_report, val_scores, write_report
 from .self_training_round import SelfTrainingRound
 from .settings import (NeRFTrainSettings, PredictSettings, RaySettings,
                        SelfTrainingSettings, plain_section, with_self_training)
@@ -14,7 +13,7 @@ from .settings import (NeRFTrainSettings, PredictSettings, RaySettings,
 __all__ = [
     'NeRFTrainSettings', 'PredictSettings', 'RaySettings', 'RoundSchedule',
     'SelfTrainingHook', 'SelfTrainingRound', 'SelfTrainingSettings',
-    'draw_round_sample', 'label_quality', 'load_report',
+    'draw_round_sample', 'load_report',
     'load_round', 'plain_section', 'val_scores', 'with_self_training',
     'write_report'
 ]

@@ -30,13 +30,13 @@ from mmengine.hooks import Hook
 from mmengine.logging import MMLogger, print_log
 from mmengine.model import is_model_wrapper
 
+from ..evaluation import label_quality
 from ..engine import runner_governor
 from ..registry import HOOKS
 from ..utils import process_rank, read_image, wait_until
 from .round_pictures import draw_round_sample
 from .round_schedule import RoundSchedule
-from .self_training_report import (label_quality, load_report, val_scores,
-                                   write_report)
+from .self_training_report import load_report, val_scores, write_report
 from .self_training_round import SelfTrainingRound
 
 __all__ = ['SelfTrainingHook']

@@ -10,18 +10,18 @@ Fig. 4), all in ``WORK_DIR/self_training/`` and written atomically.
                  "seconds": {stage: s}}, ...]}
 
 with paths relative to the work dir. Label quality (the round's training
-label set against the training split's GT) is measured only where the
-config names an analysis GT file, and only here: no training path reads it.
+label set against the training split's GT, :func:`label_quality` of the
+evaluation) is measured only where the hook names an analysis GT file,
+after the round: no stage of a round reads it.
 """
 import os.path as osp
 from typing import Dict, List, Optional, Sequence
 
-from ..evaluation import chamfer_ap
-from ..structures import MAP_CLASSES, load_map_json
+from ..structures import MAP_CLASSES
 from ..utils import atomic_write, dump_json_atomic, read_json
 from ..visualization import draw_round_curves
 
-__all__ = ['label_quality', 'load_report', 'val_scores', 'write_report']
+__all__ = ['load_report', 'val_scores', 'write_report']
 
 _SPACES = ('bev', '3d')
 
@@ -48,24 +48,6 @@ def val_scores(metrics: Dict[str, float], classes: Sequence[str] = MAP_CLASSES,
                 mAP=float(metrics[key]),
                 AP={name: float(metrics[f'{prefix}/{space}/{name}_AP'])
                     for name in classes})
-    return scores
-
-
-def label_quality(label_file: str, gt_file: str) -> dict:
-    """A label set's Chamfer AP against a GT file (BEV and 3D).
-
-    Args:
-        label_file (str): the label set (map JSON).
-        gt_file (str): the training split's GT (map JSON).
-
-    Returns:
-        dict: the shape of :func:`val_scores`.
-    """
-    labels, gt = load_map_json(label_file), load_map_json(gt_file)
-    scores = {}
-    for space, dims in zip(_SPACES, (2, 3)):
-        result = chamfer_ap(labels.samples, gt.samples, gt.classes, dims)
-        scores[space] = dict(mAP=result.mAP, AP=dict(result.class_AP))
     return scores
 
 

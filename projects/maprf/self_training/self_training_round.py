@@ -34,7 +34,8 @@ from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS, MATCHERS, MODELS
 from ..structures import (data_identity, dump_predictions, features_file,
                           load_map_json, load_predictions, weak_label_problem)
-from ..utils import ThreadGovernor, dump_json_atomic, file_digest, wait_until
+from ..utils import (ThreadGovernor, dump_json_atomic, file_digest,
+                     wait_until, weak_supervision)
 from .round_outputs import load_round
 from .settings import SelfTrainingSettings, plain_section
 from .stages import (StageFolder, dump_matches, dump_ray_pools, load_matches,
@@ -351,7 +352,8 @@ class SelfTrainingRound:
 
     def run(self) -> dict:
         """All stages, each reused where an earlier run made it with the
-        same settings.
+        same settings, in the weak-supervision scope (a GT read raises
+        :class:`GTAccessError`).
 
         Returns:
             dict: ``round``; ``stages``: per stage run now its report
@@ -359,12 +361,13 @@ class SelfTrainingRound:
             made, the report it recorded then. Written to
             ``OUT.round/report.json`` too.
         """
-        predict = self.predict()
-        match = self.match(predict)
-        if self._labeler_type().needs_nerf:
-            self.label(self.train(match, self.rays()))
-        else:  # labels from the kept predictions themselves
-            self.label(match)
+        with weak_supervision(f'self-training round {self.round_index}'):
+            predict = self.predict()
+            match = self.match(predict)
+            if self._labeler_type().needs_nerf:
+                self.label(self.train(match, self.rays()))
+            else:  # labels from the kept predictions themselves
+                self.label(match)
         if self.rank == 0:
             dump_json_atomic(self.report, self.stages.path('report.json'),
                              indent=1)

@@ -1,6 +1,8 @@
 """Map elements and polylines: the one home of all polyline code."""
 from .bev_raster import rasterize_bev
 from .clip import clip_polyline
+from .ground_truth import (GT_FOLDER, GT_MARKER, GTAccessError,
+                           check_gt_access, is_gt_path)
 from .instance_matches import InstanceMatches
 from .labelled_rays import LabelledRays
 from .label_provenance import (IDENTITY_KEYS, data_identity,
@@ -23,6 +25,7 @@ from .resample import (densify_polyline, pad_polylines, polyline_lengths,
 from .shapely_parts import line_parts, polygon_parts, union_rings
 
 __all__ = [
+    'check_gt_access', 'GT_FOLDER', 'GT_MARKER', 'GTAccessError', 'is_gt_path',
     'clip_polyline', 'densify_polyline', 'data_identity', 'dump_map_json',
     'dump_predictions', 'features_file', 'IDENTITY_KEYS', 'InstanceMatches',
     'LabelledRays', 'labels2d_file_names', 'line_parts', 'load_map_json',

@@ -4,6 +4,8 @@ with what a config asks for; which sets a weakly supervised run may read."""
 import json
 from typing import List, Optional
 
+from .ground_truth import GT_MARKER
+
 __all__ = ['IDENTITY_KEYS', 'data_identity', 'provenance_mismatches',
            'weak_label_problem']
 
@@ -33,6 +35,8 @@ def weak_label_problem(meta: dict) -> Optional[str]:
     Returns:
         str or None: the reason, in a phrase.
     """
+    if meta.get(GT_MARKER):
+        return 'it is the 3D GT (its meta records ground_truth)'
     if 'oracle' in meta or str(meta.get('label_set', '')).startswith(
             'oracle'):
         return 'it was made from the 3D GT (an oracle set, for analysis)'

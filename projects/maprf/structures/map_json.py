@@ -19,6 +19,7 @@ from typing import Dict, Iterable, Optional, Sequence
 import numpy as np
 
 from ..utils import dump_json_atomic, read_json
+from .ground_truth import check_gt_access
 from .map_elements import MAP_CLASSES, MapElements
 
 __all__ = ['MapJSONError', 'MapJSONSample', 'MapJSON', 'load_map_json',
@@ -158,7 +159,10 @@ def load_map_json(path, classes: Sequence[str] = MAP_CLASSES) -> MapJSON:
             missing keys, duplicate tokens); the message names the file, the
             token and the element index.
         FileNotFoundError: there is no such file.
+        GTAccessError: a GT file (see :func:`check_gt_access`) asked for
+            inside the weak-supervision scope.
     """
+    check_gt_access(path)
     try:
         raw = read_json(path, 'map JSON file')
     except ValueError as e:  # not JSON: truncated or corrupt
@@ -168,6 +172,7 @@ def load_map_json(path, classes: Sequence[str] = MAP_CLASSES) -> MapJSON:
     meta = raw.get('meta', {})
     if not isinstance(meta, dict):
         raise MapJSONError(f"{path}: 'meta' must be an object")
+    check_gt_access(path, meta)
     class_ids = {name: i for i, name in enumerate(classes)}
     samples, first_index = {}, {}
     dims = meta.get('dims')

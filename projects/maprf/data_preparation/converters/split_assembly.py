@@ -18,7 +18,7 @@ from typing import Iterable, List, Optional, Sequence
 
 import numpy as np
 
-from ...structures import MAP_CLASSES, MapJSONSample, dump_map_json
+from ...structures import GT_MARKER, MAP_CLASSES, MapJSONSample, dump_map_json
 from ...utils import dump_json_atomic, read_json
 
 __all__ = ['neighbour_frames', 'gt_part_path', 'write_scene_files',
@@ -76,7 +76,7 @@ def write_scene_files(root: str, split: str, scene: str, folder: str,
             (JSON-ready), after ``scene`` and ``frames``.
     """
     dump_map_json(gt_part_path(root, split, scene), gt,
-                  meta=dict(source=source), with_scores=False)
+                  meta={'source': source, GT_MARKER: True}, with_scores=False)
     dump_json_atomic(dict(scene=scene, frames=frames, **(extra or {})),
                      osp.join(folder, 'frames.json'))
 
@@ -113,8 +113,9 @@ def assemble_split(root: str, split: str, scenes: Iterable[str],
         gt_samples += read_json(gt_part_path(root, split, scene),
                                 f'GT of scene {scene}')['samples']
     gt = dict(
-        meta=dict(classes=list(MAP_CLASSES), frame='ego', dims=3,
-                  source=f'{meta.get("source", "synthetic")} GT, {split}'),
+        meta={'classes': list(MAP_CLASSES), 'frame': 'ego', 'dims': 3,
+              'source': f'{meta.get("source", "synthetic")} GT, {split}',
+              GT_MARKER: True},
         samples=gt_samples)
     dump_json_atomic(gt, osp.join(root, 'gt', f'{split}.json'))
     # the info file last: once it exists, the split is whole

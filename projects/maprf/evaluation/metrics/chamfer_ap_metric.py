@@ -6,8 +6,9 @@ from mmengine.logging import MMLogger
 
 from ...registry import METRICS
 from ...structures import (MAP_CLASSES, MapJSONSample, MapPrediction,
-                           dump_map_json, load_map_json)
+                           dump_map_json)
 from ..functional import chamfer_ap
+from ..gt_reader import load_gt
 from ..report import format_ap_table
 
 __all__ = ['ChamferAPMetric']
@@ -87,7 +88,7 @@ class ChamferAPMetric(BaseMetric):
                 meta=dict(source='ChamferAPMetric predictions'),
                 classes=self.classes)
             logger.info(f'Predictions written to {self.prediction_file}')
-        gt = load_map_json(self.gt_file, self.classes)
+        gt = load_gt(self.gt_file, self.classes)
         metrics = {}
         for dims in self.dims:
             result = chamfer_ap(predictions, gt.samples, self.classes, dims,
