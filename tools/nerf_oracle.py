@@ -5,9 +5,9 @@ the 3D GT, which no training path does).
 
     python tools/nerf_oracle.py --config MAP_CONFIG --out LABELS.json
         [--offset-xy S] [--offset-z S] [--noise S] [--drop F]
-        [--spurious F] [--feature-dims C] [--conditions-out FILE]
-        [--self-training SECTION_FILE]
-        [--cfg-options KEY=VALUE ...]
+        [--spurious F] [--ray-scale S] [--feature-dims C]
+        [--conditions-out FILE] [--self-training SECTION_FILE]
+        [--match-only] [--cfg-options KEY=VALUE ...]
     python tools/eval_map.py LABELS.json DIR/gt/train.json --dims 3
 
 The round is :class:`OracleRound`
@@ -16,12 +16,16 @@ conditions): :class:`SelfTrainingRound` with MAP_CONFIG's
 ``self_training`` section (where it has none, ``--self-training``'s,
 default ``configs/_base_/self_training/mc_nerf_cpu.py``), its predict stage
 replaced by the GT elements, perturbed by ``--offset-xy``, ``--offset-z``,
-``--noise``, ``--drop`` and ``--spurious``. Stage outputs are kept in
+``--noise``, ``--drop``, ``--spurious`` and ``--ray-scale``. Stage
+outputs are kept in
 ``LABELS.json.round/`` and reused by a run with the same settings, as in
 ``tools/make_labels.py nerf``. ``--conditions-out`` writes the conditions
 themselves (every frame's perturbed elements, before matching) as a label
 set, to compare the round's labels with what it was given;
 docs/benchmarks.md ("What the field adds") has the measured rows.
+``--match-only`` stops after the matching stage and prints, per class,
+how many of the conditions the matcher kept (``keep_rates``) with the
+stages' report (``seconds``: the matching stage's time).
 """
 import argparse
 import json
@@ -31,7 +35,7 @@ import sys
 from mmengine.config import Config, DictAction
 from mmengine.registry import init_default_scope
 
-from projects.maprf.analysis import OracleRound, write_conditions
+from projects.maprf.analysis import OracleRound, keep_rates, write_conditions
 from projects.maprf.data_preparation import prepare_data_roots
 from projects.maprf.self_training import with_self_training
 from projects.maprf.utils import ThreadGovernor
@@ -56,6 +60,12 @@ def parse_args(argv=None):
                         help='probability that an element is left out')
     parser.add_argument('--spurious', type=float, default=0.0,
                         help='false elements per GT element')
+    parser.add_argument('--ray-scale', type=float, default=1.0,
+                        help="each element's distance from the frame's "
+                        'mean camera centre along its rays, times the '
+                        'true one')
+    parser.add_argument('--match-only', action='store_true',
+                        help='stop after matching; print the keep rates')
     parser.add_argument('--conditions-out',
                         help='write the conditions as a label set here')
     parser.add_argument('--self-training', default=SELF_TRAINING,
@@ -81,10 +91,15 @@ def main(argv=None):
         gt_file = osp.join(dataset.data_root, 'gt', 'train.json')
         oracle = dict(offset_xy=args.offset_xy, offset_z=args.offset_z,
                       noise=args.noise, drop=args.drop,
-                      spurious=args.spurious,
+                      spurious=args.spurious, ray_scale=args.ray_scale,
                       feature_dims=args.feature_dims, seed=args.seed)
         oracle_round = OracleRound(cfg, args.out, oracle, gt_file,
                                    not args.quiet, ThreadGovernor())
+        if args.match_only:
+            oracle_round.match(oracle_round.predict())
+            print(json.dumps(dict(oracle_round.report,
+                                  keep_rates=keep_rates(oracle_round))))
+            return
         report = oracle_round.run()
         if args.conditions_out:
             write_conditions(oracle_round, args.conditions_out)

@@ -4,7 +4,11 @@ matcher, the MC-NeRF and the labeler give from conditions of known quality
 (``tools/nerf_oracle.py``). It reads the 3D GT, which no training path
 does; the label set it writes records ``oracle``, so training refuses it.
 
-The conditions: every frame's GT elements (score 1), each moved by one
+The conditions: every frame's GT elements (score 1), their points moved
+along the rays from the frame's mean camera centre to ``ray_scale`` x
+their distance from it (so still on the frame's own rays, near enough: a
+ground element 1.5 m below the cameras at 2 / 3 is 0.5 m too high, at 1.2
+0.3 m too low and 20 % too far), each moved by one
 random offset (normal, ``offset_xy`` metres in x and y, ``offset_z`` in z),
 every point by its own (normal, ``noise`` metres in x, y and z), and
 dropped with probability ``drop``; and ``spurious`` x as many false
@@ -21,16 +25,17 @@ import numpy as np
 
 from ..evaluation import load_gt
 from ..self_training import SelfTrainingRound
+from ..self_training.stages import load_matches
 from ..structures import (MAP_CLASSES, MapElements, MapJSONSample,
                           MapPrediction, dump_map_json, dump_predictions,
                           load_predictions)
 
-__all__ = ['OracleRound', 'gt_predictions', 'write_conditions']
+__all__ = ['OracleRound', 'gt_predictions', 'keep_rates', 'write_conditions']
 
 
 def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
                    noise=0.0, drop=0.0, spurious=0.0, feature_dims=32,
-                   seed=0):
+                   seed=0, ray_scale=1.0):
     """The GT elements of every frame as predictions (see the module's
     description).
 
@@ -46,6 +51,8 @@ def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
             module's description).
         feature_dims (int): C of the instance features.
         seed (int): the random seed.
+        ray_scale (float): the points' distance from the frame's mean
+            camera centre (ego frame), times their true one (1: none).
 
     Returns:
         list[MapPrediction]: one per frame, scores 1, (N, P, 3) ego frame.
@@ -61,6 +68,10 @@ def gt_predictions(gt, data_list, num_points, offset_xy=0.0, offset_z=0.0,
         elements = gt.samples[token].to_elements(num_points)
         keep = rng.random(len(elements)) >= drop
         points = elements.points.copy()
+        if ray_scale != 1.0:
+            centre = np.mean([np.asarray(cam['cam2ego'])[:3, 3]
+                              for cam in info['cams']], axis=0)
+            points = centre + ray_scale * (points - centre)
         if offset_xy:
             points[..., :2] += rng.normal(scale=offset_xy,
                                           size=(len(points), 1, 2))
@@ -121,6 +132,29 @@ class OracleRound(SelfTrainingRound):
                                self.timed('predict', dict(
                                    frames=len(predictions)), start))
         return settings
+
+
+def keep_rates(oracle_round: OracleRound) -> dict:
+    """What the round's matcher kept of its conditions, per class.
+
+    Returns:
+        dict: class name -> ``kept``, ``conditions`` and ``rate`` (kept /
+        conditions), and ``all`` alike.
+    """
+    predictions = load_predictions(
+        oracle_round.stages.path('predictions.json'))
+    matches = load_matches(oracle_round.stages.path('matches.json'))
+    kept = np.zeros(len(MAP_CLASSES), np.int64)
+    total = np.zeros(len(MAP_CLASSES), np.int64)
+    for token, prediction in predictions.items():
+        labels = prediction.elements.labels
+        np.add.at(total, labels, 1)
+        np.add.at(kept, labels[matches[token].kept], 1)
+    rows = dict(zip(MAP_CLASSES, zip(kept, total)))
+    rows['all'] = (kept.sum(), total.sum())
+    return {name: dict(kept=int(k), conditions=int(n),
+                       rate=round(float(k / max(n, 1)), 4))
+            for name, (k, n) in rows.items()}
 
 
 def write_conditions(oracle_round: OracleRound, path: str) -> None:

@@ -3,8 +3,8 @@ MC-NeRF's conditions) has in common."""
 from abc import ABCMeta, abstractmethod
 from typing import Optional
 
-from ..structures import (InstanceMatches, LabelledRays, MapElements,
-                          MapPrediction)
+from ..structures import (AuxiliaryViews, InstanceMatches, LabelledRays,
+                          MapElements, MapPrediction)
 
 __all__ = ['BaseMatcher']
 
@@ -12,14 +12,16 @@ __all__ = ['BaseMatcher']
 class BaseMatcher(metaclass=ABCMeta):
     """Chooses the predictions of a frame that condition the MC-NeRF, from
     what a weakly supervised round may read: the predictions themselves,
-    the frame's labelled rays (2D labels) and the previous round's label
-    set; never a 3D map.
+    the frame's labelled rays (2D labels), its auxiliary frames' labelled
+    rays and poses, and the previous round's label set; never a 3D map.
 
     Subclasses implement :meth:`match` and :meth:`settings`.
     """
 
     #: whether :meth:`match` needs the frame's label-set elements
     needs_labels: bool = False
+    #: whether :meth:`match` uses the frame's auxiliary views
+    needs_views: bool = False
 
     @abstractmethod
     def settings(self) -> dict:
@@ -27,7 +29,8 @@ class BaseMatcher(metaclass=ABCMeta):
 
     @abstractmethod
     def match(self, prediction: MapPrediction, rays: LabelledRays,
-              labels: Optional[MapElements] = None) -> InstanceMatches:
+              labels: Optional[MapElements] = None,
+              views: Optional[AuxiliaryViews] = None) -> InstanceMatches:
         """Matches one frame's predictions.
 
         Args:
@@ -39,6 +42,9 @@ class BaseMatcher(metaclass=ABCMeta):
             labels (MapElements, optional): the frame's elements in the
                 previous round's label set (ego frame, metres), for the
                 matchers that use them.
+            views (AuxiliaryViews, optional): the labelled rays and poses
+                of the frame's auxiliary frames, for the matchers that use
+                them (``needs_views``).
 
         Returns:
             InstanceMatches

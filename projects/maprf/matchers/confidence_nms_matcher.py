@@ -5,8 +5,8 @@ from typing import Optional
 import numpy as np
 
 from ..registry import MATCHERS
-from ..structures import (InstanceMatches, LabelledRays, MapElements,
-                          MapPrediction)
+from ..structures import (AuxiliaryViews, InstanceMatches, LabelledRays,
+                          MapElements, MapPrediction)
 from .base_matcher import BaseMatcher
 
 __all__ = ['ConfidenceNMSMatcher']
@@ -44,13 +44,15 @@ class ConfidenceNMSMatcher(BaseMatcher):
                     nms_distance=self.nms_distance)
 
     def match(self, prediction: MapPrediction, rays: LabelledRays,
-              labels: Optional[MapElements] = None) -> InstanceMatches:
+              labels: Optional[MapElements] = None,
+              views: Optional[AuxiliaryViews] = None) -> InstanceMatches:
         """Thresholds and suppresses one frame's predictions.
 
         Args:
             prediction (MapPrediction): the frame's predictions.
             rays (LabelledRays): unused.
             labels (MapElements, optional): unused.
+            views (AuxiliaryViews, optional): unused.
 
         Returns:
             InstanceMatches: kept elements, most confident first, their

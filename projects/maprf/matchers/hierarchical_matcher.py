@@ -6,9 +6,9 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..registry import MATCHERS
-from ..structures import (MAP_CLASSES, NO_INSTANCE, InstanceMatches,
-                          LabelledRays, MapElements, MapPrediction,
-                          permute_points)
+from ..structures import (MAP_CLASSES, NO_INSTANCE, AuxiliaryViews,
+                          InstanceMatches, LabelledRays, MapElements,
+                          MapPrediction, permute_points)
 from .assignment import focal_class_cost, gated_matches
 from .base_matcher import BaseMatcher
 
@@ -66,7 +66,8 @@ class HierarchicalMatcher(BaseMatcher):
                     alpha=self.alpha, gamma=self.gamma)
 
     def match(self, prediction: MapPrediction, rays: LabelledRays,
-              labels: Optional[MapElements] = None) -> InstanceMatches:
+              labels: Optional[MapElements] = None,
+              views: Optional[AuxiliaryViews] = None) -> InstanceMatches:
         """Matches one frame's predictions to its label-set elements.
 
         Args:
@@ -75,6 +76,7 @@ class HierarchicalMatcher(BaseMatcher):
             labels (MapElements, optional): the frame's elements in the
                 previous round's label set, with the predictions' point
                 count and dimensions; required.
+            views (AuxiliaryViews, optional): unused.
 
         Returns:
             InstanceMatches: ``targets`` the label elements' indices.

@@ -4,10 +4,11 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..registry import MATCHERS
-from ..structures import (MAP_CLASSES, InstanceMatches, LabelledRays,
-                          MapElements, MapPrediction)
+from ..structures import (MAP_CLASSES, AuxiliaryViews, InstanceMatches,
+                          LabelledRays, MapElements, MapPrediction)
 from .assignment import focal_class_cost, gated_matches, shared_matches
 from .base_matcher import BaseMatcher
+from .cross_view_cost import cross_view_costs
 from .map_to_ray_cost import map_to_ray_cost
 from .ray_groups import RayGroups
 
@@ -34,6 +35,19 @@ class MapToRayMatcher(BaseMatcher):
     points where its instance is, and the pseudo label's class comes from
     the 2D labels.
 
+    The cross-view gate (optional, not in the paper): one frame's rays
+    cannot see depth along them, so a prediction moved along its own rays
+    (too far, too high) passes the gate above. With ``max_view_cost`` set,
+    every kept pair is also measured in the frame's auxiliary frames
+    against the rays of the same 2D instance (ids are scene-wide;
+    :func:`cross_view_costs`: moved there with the poses, the mean L1
+    distance, metres, from the prediction's points that the view sees to
+    the instance's rays, ``fine_rays`` of them, else ``max_rays``), and
+    dropped where a view's cost exceeds ``max_view_cost``; a view that
+    does not see the instance (fewer than ``min_view_points`` of the
+    densified prediction's points) does not vote, so an instance no
+    auxiliary frame sees is judged by its own frame only.
+
     Args:
         class_weight (float): weight of the focal class cost.
         geometric_weight (float): weight of the geometric cost (per
@@ -50,6 +64,10 @@ class MapToRayMatcher(BaseMatcher):
         closed_classes (Sequence[int]): classes of closed rings.
         alpha (float): focal alpha.
         gamma (float): focal gamma.
+        max_view_cost (float, optional): the cross-view gate, metres
+            (None: off, the paper's matcher).
+        min_view_points (int): the fewest points of the densified
+            prediction an auxiliary view must see to vote.
     """
 
     def __init__(self,
@@ -65,13 +83,18 @@ class MapToRayMatcher(BaseMatcher):
                  closed_classes: Sequence[int] = (
                      MAP_CLASSES.index('ped_crossing'), ),
                  alpha: float = 0.25,
-                 gamma: float = 2.0):
+                 gamma: float = 2.0,
+                 max_view_cost: Optional[float] = None,
+                 min_view_points: int = 8):
         if max_rays < 1 or max_geometric_cost <= 0:
             raise ValueError(f'max_rays must be >= 1 and max_geometric_cost '
                              f'> 0, got {max_rays} and {max_geometric_cost}')
         if fine_rays is not None and fine_rays < 1:
             raise ValueError(f'fine_rays must be >= 1 or None, got '
                              f'{fine_rays}')
+        if max_view_cost is not None and max_view_cost <= 0:
+            raise ValueError(f'max_view_cost must be > 0 or None, got '
+                             f'{max_view_cost}')
         self.class_weight = class_weight
         self.geometric_weight = geometric_weight
         self.max_geometric_cost = max_geometric_cost
@@ -83,21 +106,31 @@ class MapToRayMatcher(BaseMatcher):
         self.closed_classes = tuple(int(c) for c in closed_classes)
         self.alpha = alpha
         self.gamma = gamma
+        self.max_view_cost = max_view_cost
+        self.min_view_points = min_view_points
+        self.needs_views = max_view_cost is not None
 
     def settings(self) -> dict:
-        """The matcher's settings (for provenance)."""
-        return dict(matcher='MapToRayMatcher',
-                    class_weight=self.class_weight,
-                    geometric_weight=self.geometric_weight,
-                    max_geometric_cost=self.max_geometric_cost,
-                    min_score=self.min_score, max_rays=self.max_rays,
-                    fine_rays=self.fine_rays, refine_below=self.refine_below,
-                    shared_classes=list(self.shared_classes),
-                    closed_classes=list(self.closed_classes),
-                    alpha=self.alpha, gamma=self.gamma)
+        """The matcher's settings (for provenance; the cross-view gate's
+        only where it is on, so the records of rounds without it still
+        hold)."""
+        out = dict(matcher='MapToRayMatcher',
+                   class_weight=self.class_weight,
+                   geometric_weight=self.geometric_weight,
+                   max_geometric_cost=self.max_geometric_cost,
+                   min_score=self.min_score, max_rays=self.max_rays,
+                   fine_rays=self.fine_rays, refine_below=self.refine_below,
+                   shared_classes=list(self.shared_classes),
+                   closed_classes=list(self.closed_classes),
+                   alpha=self.alpha, gamma=self.gamma)
+        if self.needs_views:
+            out.update(max_view_cost=self.max_view_cost,
+                       min_view_points=self.min_view_points)
+        return out
 
     def match(self, prediction: MapPrediction, rays: LabelledRays,
-              labels: Optional[MapElements] = None) -> InstanceMatches:
+              labels: Optional[MapElements] = None,
+              views: Optional[AuxiliaryViews] = None) -> InstanceMatches:
         """Matches one frame's predictions to its ray groups (see the
         class description).
 
@@ -105,6 +138,8 @@ class MapToRayMatcher(BaseMatcher):
             prediction (MapPrediction): the frame's predictions.
             rays (LabelledRays): its labelled rays (frame 0 is used).
             labels (MapElements, optional): unused.
+            views (AuxiliaryViews, optional): its auxiliary views, for the
+                cross-view gate (None or none: the frame's own gate only).
 
         Returns:
             InstanceMatches: ``instances`` and ``targets`` the 2D instance
@@ -140,14 +175,21 @@ class MapToRayMatcher(BaseMatcher):
             geometric, allowed, np.flatnonzero(np.isin(candidates,
                                                        matches.kept)),
             self.max_geometric_cost)
-        if not len(rows):
+        if len(rows):
+            weighted = self.geometric_weight * geometric[rows, cols]
+            matches = InstanceMatches.concatenate([matches, InstanceMatches(
+                prediction.token, len(elements), candidates[rows],
+                groups.instances[cols], groups.instances[cols],
+                order[rows, cols], classes[rows, cols] + weighted,
+                classes[rows, cols], weighted)])
+        if not self.needs_views or not views or not len(matches):
             return matches
-        weighted = self.geometric_weight * geometric[rows, cols]
-        return InstanceMatches.concatenate([matches, InstanceMatches(
-            prediction.token, len(elements), candidates[rows],
-            groups.instances[cols], groups.instances[cols],
-            order[rows, cols], classes[rows, cols] + weighted,
-            classes[rows, cols], weighted)])
+        costs = cross_view_costs(elements.points[matches.kept],
+                                 matches.instances, views,
+                                 self.fine_rays or self.max_rays,
+                                 self.min_view_points)
+        return matches.subset(~(np.nan_to_num(costs) >
+                                self.max_view_cost).any(1))
 
     def _refine(self, points, rays, geometric, order):
         """Costs again, in place, on ``fine_rays`` rays per group, the

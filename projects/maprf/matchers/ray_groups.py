@@ -7,7 +7,7 @@ import numpy as np
 
 from ..structures import LabelledRays
 
-__all__ = ['RayGroups', 'point_ray_distances']
+__all__ = ['RayGroups', 'paired_point_ray_distances', 'point_ray_distances']
 
 
 @dataclass
@@ -68,6 +68,13 @@ class RayGroups:
                    rays.directions[take], valid)
 
 
+def _half_ray_l1(offset: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """(..., 3) offsets of points from ray origins and the rays' unit
+    directions (broadcast) -> (...) L1 distances to the half-rays."""
+    along = np.maximum((offset * directions).sum(-1, keepdims=True), 0.0)
+    return np.abs(offset - along * directions).sum(-1)
+
+
 def point_ray_distances(points: np.ndarray, origins: np.ndarray,
                         directions: np.ndarray) -> np.ndarray:
     """L1 distance between points and their projections onto half-rays
@@ -82,8 +89,23 @@ def point_ray_distances(points: np.ndarray, origins: np.ndarray,
     Returns:
         ndarray: (N, G, R, P) L1 distances, metres.
     """
-    offset = (points[:, None, None, :, :] -
-              origins[None, :, :, None, :])  # (N, G, R, P, 3)
-    dirs = directions[None, :, :, None, :]
-    along = np.maximum((offset * dirs).sum(-1, keepdims=True), 0.0)
-    return np.abs(offset - along * dirs).sum(-1)
+    return _half_ray_l1(points[:, None, None, :, :] -
+                        origins[None, :, :, None, :],
+                        directions[None, :, :, None, :])
+
+
+def paired_point_ray_distances(points: np.ndarray, origins: np.ndarray,
+                               directions: np.ndarray) -> np.ndarray:
+    """As :func:`point_ray_distances`, but point set k only against ray set
+    k.
+
+    Args:
+        points (ndarray): (K, P, 3) points, metres.
+        origins (ndarray): (K, R, 3) ray origins, same frame.
+        directions (ndarray): (K, R, 3) unit directions.
+
+    Returns:
+        ndarray: (K, R, P) L1 distances, metres.
+    """
+    return _half_ray_l1(points[:, None, :, :] - origins[:, :, None, :],
+                        directions[:, :, None, :])

@@ -215,6 +215,8 @@ class SelfTrainingRound:
         settings = dict(predict=predict, matcher=matcher.settings(),
                         label_file=label_file if matcher.needs_labels
                         else None)
+        if matcher.needs_views:  # its auxiliary frames: the rays' offsets
+            settings.update(rays=self.settings.rays.to_dict())
         if self._todo('match', settings):
             start = time.perf_counter()
             labels = None
@@ -232,7 +234,7 @@ class SelfTrainingRound:
             matches = match_split(
                 matcher, self.frames,
                 load_predictions(self.stages.path('predictions.json')),
-                labels, self.progress)
+                labels, self.progress, self.settings.rays)
             dump_matches(self.stages.path('matches.json'), matches,
                          dict(matcher=matcher.settings()))
             counts = dict(

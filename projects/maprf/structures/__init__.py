@@ -1,14 +1,14 @@
 """Map elements and polylines: the one home of all polyline code."""
+from .auxiliary_views import AuxiliaryViews
 from .bev_raster import rasterize_bev
 from .clip import clip_polyline
 from .ground_truth import (GT_FOLDER, GT_MARKER, GTAccessError,
                            check_gt_access, is_gt_path)
 from .instance_matches import InstanceMatches
-from .labelled_rays import LabelledRays
 from .label_provenance import (IDENTITY_KEYS, data_identity,
                                provenance_mismatches, weak_label_problem)
-from .labels2d import (MAX_INSTANCE, NO_CLASS, NO_INSTANCE,
-                       labels2d_file_names)
+from .labelled_rays import LabelledRays
+from .labels2d import MAX_INSTANCE, NO_CLASS, NO_INSTANCE, labels2d_file_names
 from .map_elements import MAP_CLASSES, MapElements
 from .map_json import (MapJSON, MapJSONError, MapJSONSample, dump_map_json,
                        load_map_json)
@@ -17,20 +17,20 @@ from .map_sample import MapSample
 from .offset import offset_polyline
 from .permutation import permutation_indices, permute_points
 from .polyline_coordinates import polyline_coordinates
-from .prediction_file import (dump_predictions, features_file,
-                              load_predictions)
+from .prediction_file import dump_predictions, features_file, load_predictions
 from .ray_renderings import RayRenderings
 from .resample import (densify_polyline, pad_polylines, polyline_lengths,
                        resample_polylines)
 from .shapely_parts import line_parts, polygon_parts, union_rings
 
 __all__ = [
-    'check_gt_access', 'GT_FOLDER', 'GT_MARKER', 'GTAccessError', 'is_gt_path',
-    'clip_polyline', 'densify_polyline', 'data_identity', 'dump_map_json',
-    'dump_predictions', 'features_file', 'IDENTITY_KEYS', 'InstanceMatches',
-    'LabelledRays', 'labels2d_file_names', 'line_parts', 'load_map_json',
-    'load_predictions', 'MAP_CLASSES', 'MapElements', 'MapJSON',
-    'MapJSONError', 'MapJSONSample', 'MapPrediction', 'MapSample',
+    'AuxiliaryViews', 'check_gt_access', 'clip_polyline', 'densify_polyline',
+    'data_identity', 'dump_map_json', 'dump_predictions', 'features_file',
+    'GT_FOLDER', 'GT_MARKER', 'GTAccessError', 'IDENTITY_KEYS',
+    'InstanceMatches', 'is_gt_path', 'LabelledRays', 'labels2d_file_names',
+    'line_parts', 'load_map_json', 'load_predictions', 'MAP_CLASSES',
+    'MapElements', 'MapJSON', 'MapJSONError', 'MapJSONSample', 'MapPrediction',
+    'MapSample',
     'MAX_INSTANCE', 'NO_CLASS', 'NO_INSTANCE', 'offset_polyline',
     'pad_polylines', 'permutation_indices', 'permute_points',
     'polygon_parts', 'polyline_coordinates', 'polyline_lengths',

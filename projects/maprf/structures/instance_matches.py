@@ -98,6 +98,11 @@ class InstanceMatches:
             np.concatenate([getattr(p, name) for p in parts])
             for name in _ARRAYS])
 
+    def subset(self, index) -> 'InstanceMatches':
+        """The matches picked by an index array or boolean mask, (K,)."""
+        return InstanceMatches(self.token, self.num_predictions, *[
+            getattr(self, name)[index] for name in _ARRAYS])
+
     def select(self, prediction: MapPrediction) -> MapPrediction:
         """The kept elements of the frame's prediction (and their
         features), in match order.

@@ -5,16 +5,28 @@ from typing import Dict, Optional
 from tqdm import tqdm
 
 from ...datasets import dataset_scenes
-from ...structures import (InstanceMatches, LabelledRays, MapElements,
-                           MapPrediction)
+from ...structures import (AuxiliaryViews, InstanceMatches, LabelledRays,
+                           MapElements, MapPrediction)
 from ...utils import dump_json_atomic, read_json
+from ..settings import RaySettings
 
 __all__ = ['match_split', 'dump_matches', 'load_matches']
 
 
+def _views(scene, info: dict, aux_frames: RaySettings) -> AuxiliaryViews:
+    """A frame's auxiliary views, its frames from the scene's one lookup
+    (:meth:`SceneFrames.neighbours`)."""
+    tokens = scene.neighbours(info, aux_frames.min_baseline,
+                              aux_frames.aux_offsets, aux_frames.tolerance)
+    return AuxiliaryViews.from_samples(scene.sample(info['token']),
+                                       [scene.sample(t) for t in tokens])
+
+
 def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
                 labels: Optional[Dict[str, MapElements]] = None,
-                progress: bool = True) -> Dict[str, InstanceMatches]:
+                progress: bool = True,
+                aux_frames: Optional[RaySettings] = None
+                ) -> Dict[str, InstanceMatches]:
     """The matches of every frame of a dataset.
 
     Args:
@@ -25,6 +37,10 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
             previous round's label set (for matchers that need them;
             frames without an entry have none).
         progress (bool): show a progress bar.
+        aux_frames (RaySettings, optional): where a matcher that measures
+            its predictions in the auxiliary frames (``needs_views``)
+            finds them: ``aux_offsets``, ``tolerance`` and
+            ``min_baseline`` (None: the defaults); unused by the others.
 
     Returns:
         dict: token -> InstanceMatches, in dataset order.
@@ -41,16 +57,19 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
     with tqdm(total=len(dataset.data_list), desc='match', unit='frame',
               disable=not progress) as bar:
         for scene in dataset_scenes(dataset):
-            for token in scene.tokens:
+            for info in scene.infos:
+                token = info['token']
                 if token not in predictions:
                     raise ValueError(f'{token}: no predictions')
                 frame_labels = None
                 if labels is not None:
                     frame_labels = labels.get(token, MapElements.empty())
+                views = _views(scene, info, aux_frames or RaySettings()) \
+                    if matcher.needs_views else None
                 out[token] = matcher.match(
                     predictions[token],
                     LabelledRays.from_sample(scene.sample(token)),
-                    frame_labels)
+                    frame_labels, views)
                 bar.update(1)
     return {info['token']: out[info['token']] for info in dataset.data_list}
 
