@@ -187,17 +187,24 @@ def test_the_gt_rule_catches_a_training_module_that_imports_the_gt(
     assert 'projects.maprf.data_preparation.synthetic.scene' in problems[0]
 
 
-#: the evaluators' reader of the 3D GT (``evaluation/gt_reader.py``)
-GT_READERS = ('load_gt', 'gt_reader')
+#: the evaluators' reader of the 3D GT (``evaluation/gt_reader.py``) and
+#: what calls it (``evaluation/label_quality.py``)
+GT_READERS = ('load_gt', 'gt_reader', 'label_quality')
+#: the one training module that may import a GT reader: the hook scores
+#: a round's label set for the report after the round, where the config
+#: opts in (``analysis_gt_file``)
+READER_ALLOWED = {'self_training/self_training_hook.py': {'label_quality'}}
 
 
-def gt_reader_imports(root, training=TRAINING, readers=GT_READERS):
-    """One message per import of the GT reader by name (``from ... import
+def gt_reader_imports(root, training=TRAINING, readers=GT_READERS,
+                      allowed=READER_ALLOWED):
+    """One message per import of a GT reader by name (``from ... import
     load_gt``, or its module) in a training unit of the package folder
-    ``root``."""
+    ``root``, but the ``allowed`` ones."""
     found = []
     for unit in training:
         for path in sorted((root / unit).rglob('*.py')):
+            exempt = allowed.get(path.relative_to(root).as_posix(), set())
             for node in ast.walk(ast.parse(path.read_text(), str(path))):
                 names = ([a.name for a in node.names] if isinstance(
                     node, ast.ImportFrom) else [])
@@ -206,7 +213,8 @@ def gt_reader_imports(root, training=TRAINING, readers=GT_READERS):
                 names += ([a.name for a in node.names] if isinstance(
                     node, ast.Import) else [])
                 hits = [n for n in names
-                        if n.rsplit('.', 1)[-1] in readers]
+                        if n.rsplit('.', 1)[-1] in readers
+                        and n.rsplit('.', 1)[-1] not in exempt]
                 found += [f'projects/maprf/{path.relative_to(root)}:'
                           f'{node.lineno} imports {hit}: a training path '
                           f'({unit}) does not read the GT' for hit in hits]
@@ -225,9 +233,17 @@ def test_no_training_path_imports_the_gt_reader(tmp_path):
     target = root / 'matchers' / 'hierarchical_matcher.py'
     target.write_text(target.read_text()
                       + '\n\nfrom ..evaluation import load_gt  # noqa\n')
+    target = root / 'self_training' / 'self_training_round.py'
+    target.write_text(target.read_text() + (
+        '\n\ndef _peek():\n'
+        '    from ..evaluation import label_quality\n'
+        '    return label_quality\n'))
     problems = gt_reader_imports(root)
-    assert len(problems) == 1 and problems[0].startswith(
+    assert len(problems) == 2, problems
+    assert problems[0].startswith(
         'projects/maprf/matchers/hierarchical_matcher.py:'), problems
+    assert problems[1].startswith(
+        'projects/maprf/self_training/self_training_round.py:'), problems
 
 
 def test_the_package_keeps_the_doc_floors():

@@ -12,7 +12,8 @@ from projects.maprf.data_preparation import (prepare_data_roots,
                                              prepare_synthetic)
 from projects.maprf.datasets import SyntheticMapDataset
 from projects.maprf.registry import DATASETS
-from projects.maprf.structures import GTAccessError, MapJSONSample, dump_map_json
+from projects.maprf.structures import (GTAccessError, MapJSONSample,
+                                       dump_map_json)
 
 WORLD = dict(image_scale=0.03, frames=20)
 SCENES = dict(train=1, val=1)
@@ -152,9 +153,11 @@ def test_weak_datasets_refuse_the_gt_and_oracle_sets(data_root, tmp_path):
         SyntheticMapDataset(data_root, 'train', WORLD, SCENES,
                             label_file=marked)
     unmarked = str(tmp_path / 'unmarked.json')
-    raw = json.load(open(gt))
+    with open(gt) as f:
+        raw = json.load(f)
     del raw['meta']['ground_truth']
-    json.dump(raw, open(unmarked, 'w'))
+    with open(unmarked, 'w') as f:
+        json.dump(raw, f)
     with pytest.raises(ValueError, match='records no weak labeller') as info:
         SyntheticMapDataset(data_root, 'train', WORLD, SCENES,
                             label_file=unmarked)

@@ -114,7 +114,8 @@ def test_ranks_share_the_scenes(tmp_path):
 
 
 def test_no_label_set_is_written_into_a_gt_folder(tmp_path):
-    out = str(tmp_path / 'gt' / 'train.json')
-    with pytest.raises(ValueError, match='gt/ folder'):
-        LabelSetWriter(out, dict(label_set='x'))
+    for out in (tmp_path / 'gt' / 'train.json',
+                tmp_path / 'gt' / 'parts' / 'train' / 'scene-1.json'):
+        with pytest.raises(ValueError, match='gt/ folder'):
+            LabelSetWriter(str(out), dict(label_set='x'))
     assert not (tmp_path / 'gt').exists()

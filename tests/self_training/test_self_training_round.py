@@ -84,9 +84,11 @@ def test_a_matcher_never_matches_against_the_gt(repo_root, round_inputs,
                  str(tmp_path / 'marked.json')):
         shutil.copy(gt_like, path)
         if 'marked' in path:
-            raw = json.load(open(path))
+            with open(path) as f:
+                raw = json.load(f)
             raw['meta'][GT_MARKER] = True
-            json.dump(raw, open(path, 'w'))
+            with open(path, 'w') as f:
+                json.dump(raw, f)
         with pytest.raises(GTAccessError, match='self-training round 1'):
             SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
                               previous_labels=path, progress=False).run()

@@ -180,7 +180,8 @@ def test_two_processes(repo_root, loop, tmp_path):
     assert 'Distributed training: True' in out
     assert not osp.exists(log)  # nothing asked for the GT
     with open(log + '.installed') as f:
-        assert len(set(f.read().split())) >= 3  # launcher and two ranks
+        ranks = {line.split()[1] for line in f}
+    assert {'0', '1'} <= ranks  # both ranks (and the launcher, '-')
     labels = osp.join(work, 'self_training', 'round_1', 'labels.json')
     assert len(load_map_json(labels).samples) == 40
     # one process, the same round-0 model: the same round outputs

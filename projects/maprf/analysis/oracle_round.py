@@ -137,6 +137,9 @@ class OracleRound(SelfTrainingRound):
 def keep_rates(oracle_round: OracleRound) -> dict:
     """What the round's matcher kept of its conditions, per class.
 
+    Args:
+        oracle_round (OracleRound): a round after its ``match`` stage.
+
     Returns:
         dict: class name -> ``kept``, ``conditions`` and ``rate`` (kept /
         conditions), and ``all`` alike.

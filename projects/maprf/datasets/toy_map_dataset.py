@@ -14,8 +14,8 @@ import torch
 from torch.utils.data import Dataset
 
 from ..registry import DATASETS
-from ..structures import (GT_MARKER, MAP_CLASSES, MapElements,
-                          MapJSONSample, dump_map_json, resample_polylines)
+from ..structures import (GT_MARKER, MAP_CLASSES, MapElements, MapJSONSample,
+                          dump_map_json, resample_polylines)
 
 __all__ = ['ToyMapDataset']
 

@@ -6,7 +6,7 @@ from typing import Dict, Iterator, Optional, Sequence, Tuple
 from tqdm import tqdm
 
 from ..datasets.scene_frames import SceneFrames, dataset_scenes
-from ..structures import MapElements
+from ..structures import GTAccessError, MapElements
 from ..utils import weak_supervision
 
 __all__ = ['BaseLabelGenerator']
@@ -80,6 +80,8 @@ class BaseLabelGenerator(metaclass=ABCMeta):
                 try:
                     with weak_supervision(self.description()):
                         labels = self.label_scene(scene)
+                except GTAccessError as e:  # keeps its type
+                    raise GTAccessError(f'scene {scene.name}: {e}') from e
                 except (ValueError, IndexError, KeyError) as e:
                     raise ValueError(f'scene {scene.name}: {e}') from e
                 bar.update(len(scene))

@@ -12,7 +12,7 @@ from typing import Dict, Optional, Sequence
 from urllib.parse import quote, unquote
 
 from ..structures import (MapElements, MapJSONSample, data_identity,
-                          dump_map_json, load_map_json,
+                          dump_map_json, is_gt_path, load_map_json,
                           provenance_mismatches)
 from ..utils import (ThreadGovernor, dump_json_atomic, governed, read_json,
                      wait_until)
@@ -79,7 +79,7 @@ class LabelSetWriter:
     """
 
     def __init__(self, out: str, provenance: dict):
-        if osp.basename(osp.dirname(osp.abspath(out))) == 'gt':
+        if is_gt_path(out):
             raise ValueError(f'{out}: a label set is not written into a '
                              "gt/ folder (the evaluators' GT); choose "
                              'another path, e.g. <data root>/labels/')

@@ -30,8 +30,8 @@ from mmengine.hooks import Hook
 from mmengine.logging import MMLogger, print_log
 from mmengine.model import is_model_wrapper
 
-from ..evaluation import label_quality
 from ..engine import runner_governor
+from ..evaluation import label_quality
 from ..registry import HOOKS
 from ..utils import process_rank, read_image, wait_until
 from .round_pictures import draw_round_sample

@@ -13,12 +13,14 @@ every stage whose settings are unchanged. The processes of a distributed
 run share a round without a barrier: every rank predicts and labels its
 share of the scenes (rank 0 gathers them; :func:`write_label_set`), rank 0
 matches, draws the rays and trains the MC-NeRF while the others poll for
-the stage records. No stage reads a 3D map: the map
+the stage records. No stage reads a 3D map (each runs in the
+weak-supervision scope, where a GT read raises): the map
 model sees images, the matcher and the field 2D labels, calibration and
 poses (and the previous round's label set, given as an argument, for
 the hierarchical matcher).
 """
 import copy
+import functools
 import json
 import os
 import os.path as osp
@@ -34,8 +36,8 @@ from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS, MATCHERS, MODELS
 from ..structures import (data_identity, dump_predictions, features_file,
                           load_map_json, load_predictions, weak_label_problem)
-from ..utils import (ThreadGovernor, dump_json_atomic, file_digest,
-                     wait_until, weak_supervision)
+from ..utils import (ThreadGovernor, dump_json_atomic, file_digest, wait_until,
+                     weak_supervision)
 from .round_outputs import load_round
 from .settings import SelfTrainingSettings, plain_section
 from .stages import (StageFolder, dump_matches, dump_ray_pools, load_matches,
@@ -43,6 +45,16 @@ from .stages import (StageFolder, dump_matches, dump_ray_pools, load_matches,
                      predict_split, save_nerf, train_nerf)
 
 __all__ = ['SelfTrainingRound']
+
+
+def _weak_stage(method):
+    """A round's stage, run in the weak-supervision scope: a GT read in it
+    raises :class:`GTAccessError`."""
+    @functools.wraps(method)
+    def stage(self, *args, **kwargs):
+        with weak_supervision(f'self-training round {self.round_index}'):
+            return method(self, *args, **kwargs)
+    return stage
 
 
 def _jsonable(data):
@@ -156,6 +168,7 @@ class SelfTrainingRound:
                              self.settings.predict.batch_size,
                              self.progress, self.governor)
 
+    @_weak_stage
     def predict(self) -> dict:
         """Stage 1: the map model's predictions of the training split, with
         instance features (``predictions.json`` + ``.features.npz``). In a
@@ -204,6 +217,7 @@ class SelfTrainingRound:
                         os.remove(path)
         return settings
 
+    @_weak_stage
     def match(self, predict: dict) -> dict:
         """Stage 2: the matcher's kept predictions (``matches.json``)."""
         matcher = MATCHERS.build(copy.deepcopy(self.settings.matcher))
@@ -215,8 +229,11 @@ class SelfTrainingRound:
         settings = dict(predict=predict, matcher=matcher.settings(),
                         label_file=label_file if matcher.needs_labels
                         else None)
-        if matcher.needs_views:  # its auxiliary frames: the rays' offsets
-            settings.update(rays=self.settings.rays.to_dict())
+        if matcher.needs_views:  # where its auxiliary frames are
+            rays = self.settings.rays
+            settings.update(views=dict(aux_offsets=list(rays.aux_offsets),
+                                       tolerance=rays.tolerance,
+                                       min_baseline=rays.min_baseline))
         if self._todo('match', settings):
             start = time.perf_counter()
             labels = None
@@ -244,6 +261,7 @@ class SelfTrainingRound:
                                self.timed('match', counts, start))
         return settings
 
+    @_weak_stage
     def rays(self) -> dict:
         """Stage 3: every frame's training rays (``rays.npz``)."""
         settings = dict(data=self.data, rays=self.settings.rays.to_dict())
@@ -283,6 +301,7 @@ class SelfTrainingRound:
         matches = load_matches(self.stages.path('matches.json'))
         return {t: m.select(predictions[t]) for t, m in matches.items()}
 
+    @_weak_stage
     def train(self, match: dict, rays: dict) -> dict:
         """Stage 4: the MC-NeRF over the whole split (``nerf.pth``)."""
         nerf, nerf_cfg = self._nerf()
@@ -304,6 +323,7 @@ class SelfTrainingRound:
         trains a field)."""
         return LABEL_GENERATORS.get(self.settings.labeler['type'])
 
+    @_weak_stage
     def label(self, before: dict) -> dict:
         """Stage 5: the pseudo labels (the label set ``out``, written scene
         by scene with :func:`write_label_set`).
@@ -354,8 +374,7 @@ class SelfTrainingRound:
 
     def run(self) -> dict:
         """All stages, each reused where an earlier run made it with the
-        same settings, in the weak-supervision scope (a GT read raises
-        :class:`GTAccessError`).
+        same settings.
 
         Returns:
             dict: ``round``; ``stages``: per stage run now its report
@@ -363,13 +382,12 @@ class SelfTrainingRound:
             made, the report it recorded then. Written to
             ``OUT.round/report.json`` too.
         """
-        with weak_supervision(f'self-training round {self.round_index}'):
-            predict = self.predict()
-            match = self.match(predict)
-            if self._labeler_type().needs_nerf:
-                self.label(self.train(match, self.rays()))
-            else:  # labels from the kept predictions themselves
-                self.label(match)
+        predict = self.predict()
+        match = self.match(predict)
+        if self._labeler_type().needs_nerf:
+            self.label(self.train(match, self.rays()))
+        else:  # labels from the kept predictions themselves
+            self.label(match)
         if self.rank == 0:
             dump_json_atomic(self.report, self.stages.path('report.json'),
                              indent=1)

@@ -57,6 +57,9 @@ class AuxiliaryViews:
                 (4, 4) ego to world, metres).
             samples (Sequence[dict]): its auxiliary frames (sample
                 contract, 2D labels loaded), same scene.
+
+        Returns:
+            AuxiliaryViews: one view per sample, in order.
         """
         ref2world = np.asarray(reference['ego2global'], np.float64)
         return cls([LabelledRays.from_sample(s) for s in samples],

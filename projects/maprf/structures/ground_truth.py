@@ -30,8 +30,8 @@ class GTAccessError(ValueError):
 
 def is_gt_path(path) -> bool:
     """Whether a path is a data root's GT file: in its ``gt/`` folder or
-    a scene's part of it (``gt/parts/<split>/``)."""
-    parts = osp.abspath(os.fspath(path)).split(os.sep)
+    a scene's part of it (``gt/parts/<split>/``), links followed."""
+    parts = osp.realpath(os.fspath(path)).split(os.sep)
     return (parts[-2:-1] == [GT_FOLDER]
             or parts[-4:-2] == [GT_FOLDER, 'parts'])
 

@@ -22,12 +22,12 @@ def weak_supervision(what: str) -> Iterator[None]:
         what (str): what runs there, for the errors of a refused read
             (e.g. ``'IPMLabeler'``, ``'self-training round 2'``).
     """
-    entry = [what]  # scopes may end out of order (generators)
+    entry = [what]  # found by identity: scopes may end out of order
     _SCOPES.append(entry)
     try:
         yield
     finally:
-        _SCOPES.remove(entry)
+        del _SCOPES[next(i for i, e in enumerate(_SCOPES) if e is entry)]
 
 
 def active_weak_supervision() -> Optional[str]:

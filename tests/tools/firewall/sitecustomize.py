@@ -15,8 +15,9 @@ reach the 3D GT raises, and writes what it was asked into the log first
   analysis package), but what a training run calls to check an existing
   data root's settings (:data:`ALLOWED`).
 
-Each process that installs it appends its pid to ``LOG + '.installed'``,
-so a test sees that every process of a run was behind it.
+Each process that installs it appends its pid and rank (``RANK``, '-'
+outside a process group) to ``LOG + '.installed'``, so a test sees that
+every process of a run was behind it.
 """
 import builtins
 import importlib
@@ -42,7 +43,8 @@ ALLOWED = {
 }
 #: audit events whose first argument is a path that is read or listed
 EVENTS = ('open', 'os.listdir', 'os.scandir', 'glob.glob', 'glob.glob/2',
-          'shutil.copyfile', 'shutil.copytree', 'shutil.make_archive')
+          'shutil.copyfile', 'shutil.copytree', 'shutil.make_archive',
+          'os.rename', 'os.link', 'os.symlink')
 
 
 def _tripped(what):
@@ -108,18 +110,26 @@ def _producers():
     return found
 
 
+def _refuse_class(cls, what):
+    """Makes a producer class raise when made, and its class and static
+    methods when called."""
+    def refuse(*args, _name=what, **kwargs):
+        _tripped(_name)
+    cls.__init__ = refuse
+    for key, value in list(vars(cls).items()):
+        if isinstance(value, (classmethod, staticmethod)):
+            setattr(cls, key, type(value)(
+                lambda *a, _name=f'{what}.{key}', **k: _tripped(_name)))
+
+
 def _install():
     import projects.maprf  # noqa: F401 (every module the tools use)
     replacements = {}  # id of a function -> it (kept alive) and its stand-in
     for producer in _producers():
         what = f'{producer.__module__}.{producer.__qualname__}'
         if inspect.isclass(producer):
-            if issubclass(producer, BaseException):
-                continue
-
-            def refuse(self, *args, _name=what, **kwargs):
-                _tripped(_name)
-            producer.__init__ = refuse
+            if not issubclass(producer, BaseException):
+                _refuse_class(producer, what)
             continue
 
         def raising(*args, _name=what, **kwargs):
@@ -135,7 +145,7 @@ def _install():
     _guard_opencv()
     sys.addaudithook(_audit)
     with _open(LOG + '.installed', 'a') as f:
-        f.write(f'{os.getpid()}\n')
+        f.write(f'{os.getpid()} {os.environ.get("RANK", "-")}\n')
 
 
 _open = builtins.open

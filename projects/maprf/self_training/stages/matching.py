@@ -15,7 +15,17 @@ __all__ = ['match_split', 'dump_matches', 'load_matches']
 
 def _views(scene, info: dict, aux_frames: RaySettings) -> AuxiliaryViews:
     """A frame's auxiliary views, its frames from the scene's one lookup
-    (:meth:`SceneFrames.neighbours`)."""
+    (:meth:`SceneFrames.neighbours`).
+
+    Args:
+        scene (SceneFrames): the frame's scene.
+        info (dict): the frame's info.
+        aux_frames (RaySettings): ``aux_offsets`` (s), ``tolerance`` (s)
+            and ``min_baseline`` (m) of the lookup.
+
+    Returns:
+        AuxiliaryViews: the auxiliary frames' rays and poses.
+    """
     tokens = scene.neighbours(info, aux_frames.min_baseline,
                               aux_frames.aux_offsets, aux_frames.tolerance)
     return AuxiliaryViews.from_samples(scene.sample(info['token']),
