@@ -29,8 +29,9 @@ resumes where it stopped (with the same settings). Label quality:
 predicts the training split of MAP_CONFIG's training dataset, the matcher
 keeps the predictions that condition the MC-NeRF (a matcher that compares
 them with the label set the model was trained on, HierarchicalMatcher,
-reads ``--previous-labels``, which must be a weak label set), the MC-NeRF
-is trained over the split, and NeRFLabeler writes the pseudo labels. The
+reads ``--previous-labels``, which must be a weak label set; so does the
+MultiViewLabeler, which needs its instance ids), the MC-NeRF is trained
+over the split, and NeRFLabeler writes the pseudo labels. The
 components come from MAP_CONFIG's ``self_training`` section, or, where it
 has none, from ``--self-training`` (default
 ``configs/_base_/self_training/mc_nerf_cpu.py``); ``--cfg-options``
@@ -97,7 +98,8 @@ def parse_args(argv=None):
                       'ConfidenceNMSMatcher (its default settings)')
     nerf.add_argument('--previous-labels',
                       help='the label set the map model was trained on, for '
-                      'a matcher that compares with it (HierarchicalMatcher)')
+                      'a matcher or labeler that reads it (HierarchicalMatcher'
+                      ', MultiViewLabeler)')
     nerf.add_argument('--aux-offsets', type=float, nargs='*',
                       help='auxiliary frame offsets, seconds (none: no '
                       'auxiliary frames)')

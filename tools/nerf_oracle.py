@@ -7,7 +7,8 @@ the 3D GT, which no training path does).
         [--offset-xy S] [--offset-z S] [--noise S] [--drop F]
         [--spurious F] [--ray-scale S] [--feature-dims C]
         [--conditions-out FILE] [--self-training SECTION_FILE]
-        [--match-only] [--cfg-options KEY=VALUE ...]
+        [--previous-labels LABELS] [--match-only]
+        [--cfg-options KEY=VALUE ...]
     python tools/eval_map.py LABELS.json DIR/gt/train.json --dims 3
 
 The round is :class:`OracleRound`
@@ -23,6 +24,9 @@ outputs are kept in
 themselves (every frame's perturbed elements, before matching) as a label
 set, to compare the round's labels with what it was given;
 docs/benchmarks.md ("What the field adds") has the measured rows.
+``--previous-labels`` is the label set the round treats as the previous
+round's (the frames' IPM labels, ``tools/make_labels.py ipm``): the
+hierarchical matcher and the multi-view labeler read it.
 ``--match-only`` stops after the matching stage and prints, per class,
 how many of the conditions the matcher kept (``keep_rates``) with the
 stages' report (``seconds``: the matching stage's time).
@@ -66,6 +70,9 @@ def parse_args(argv=None):
                         'true one')
     parser.add_argument('--match-only', action='store_true',
                         help='stop after matching; print the keep rates')
+    parser.add_argument('--previous-labels',
+                        help='the label set standing for the previous '
+                        "round's (for a matcher or labeler that reads it)")
     parser.add_argument('--conditions-out',
                         help='write the conditions as a label set here')
     parser.add_argument('--self-training', default=SELF_TRAINING,
@@ -94,7 +101,8 @@ def main(argv=None):
                       spurious=args.spurious, ray_scale=args.ray_scale,
                       feature_dims=args.feature_dims, seed=args.seed)
         oracle_round = OracleRound(cfg, args.out, oracle, gt_file,
-                                   not args.quiet, ThreadGovernor())
+                                   args.previous_labels, not args.quiet,
+                                   ThreadGovernor())
         if args.match_only:
             oracle_round.match(oracle_round.predict())
             print(json.dumps(dict(oracle_round.report,

@@ -1,6 +1,7 @@
-"""MultiViewLabeler on a painted scene of three frames: a prediction
-misplaced along its own rays is moved back by the auxiliary frames, an
-instance no prediction explains keeps its IPM labels, and the options."""
+"""MultiViewLabeler on a painted scene of three frames, its previous label
+set the scene's flat-IPM labels: a prediction misplaced along its own rays
+is moved back by the auxiliary frames, an instance no prediction explains
+keeps its previous elements, and the options."""
 import numpy as np
 import pytest
 from test_multi_view_fit import ACROSS, ALONG_RAYS, _frame, _line
@@ -35,7 +36,15 @@ class _Scene:
         return self.frames[index]
 
 
-def _labeler(ipm=dict(mode='flat', ground_height=0.0), **kwargs):
+def _ipm(scene=None, ground_height=0.0):
+    """token -> the scene's flat-IPM labels (with instance ids)."""
+    labeler = LABEL_GENERATORS.build(dict(
+        type='IPMLabeler', mode='flat', ground_height=ground_height))
+    scene = scene or _Scene()
+    return labeler.label_scene(SceneFrames(scene, 's', [0, 1, 2]))
+
+
+def _labeler(previous=None, **kwargs):
     prediction = MapPrediction('s/0', MapElements(
         [0], ALONG_RAYS[None], [0.9]))
     matches = InstanceMatches('s/0', 1, [0], [5], [5], [0], [0.1], [0.1],
@@ -44,9 +53,10 @@ def _labeler(ipm=dict(mode='flat', ground_height=0.0), **kwargs):
               for i in (1, 2)}
     empty = {f's/{i}': InstanceMatches.empty(f's/{i}', 0) for i in (1, 2)}
     return LABEL_GENERATORS.build(
-        dict(type='MultiViewLabeler', ipm=ipm, **kwargs),
+        dict(type='MultiViewLabeler', **kwargs),
         default_args=dict(predictions={'s/0': prediction, **others},
                           matches={'s/0': matches, **empty},
+                          previous=_ipm() if previous is None else previous,
                           provenance=dict(round=1)))
 
 
@@ -55,8 +65,8 @@ def _labels(labeler):
 
 
 def test_a_misplaced_prediction_is_moved_back_by_the_auxiliary_frames():
-    labeler = _labeler(anchor_weight=0.0, compare_ipm=False)
-    assert not labeler.needs_nerf
+    labeler = _labeler(anchor_weight=0.0, compare_previous=False)
+    assert not labeler.needs_nerf and labeler.needs_previous
     assert labeler.settings()['generator'] == 'MultiViewLabeler'
     assert labeler.settings()['round'] == 1
     labels = _labels(labeler)['s/0']
@@ -65,10 +75,13 @@ def test_a_misplaced_prediction_is_moved_back_by_the_auxiliary_frames():
     assert ALONG_RAYS[:, 0].mean() < 13.0  # the prediction: 1.1 m near
     assert abs(moved[0][:, 0].mean() - 14.0) < 0.25
     assert abs(moved[0][:, 2].mean()) < 0.1
-    # the along-the-drive boundary no prediction explains: its IPM labels
+    # the along-the-drive boundary no prediction explains: its previous
+    # (IPM) labels; every label says which instance it labels
     backup = labels.points[labels.labels == 2]
     assert len(backup) == 1
     np.testing.assert_allclose(backup[0][:, 1], -3.0, atol=0.2)
+    assert labels.instances[labels.labels == 0].tolist() == [5]
+    assert labels.instances[labels.labels == 2].tolist() == [6]
     stats = labeler.stats
     assert stats['frames'] == 3 and stats['moved'] == 1
     # frame 0's boundary, and both instances of the other frames
@@ -82,7 +95,7 @@ def test_the_views_auxiliary_frames_at_time_offsets():
     not at all."""
     def moved(offsets):
         labels = _labels(_labeler(anchor_weight=0.0, aux_offsets=offsets,
-                                  compare_ipm=False))
+                                  compare_previous=False))
         line = labels['s/0'].points[labels['s/0'].labels == 0][0]
         return line[:, 0].mean()
 
@@ -92,11 +105,11 @@ def test_the_views_auxiliary_frames_at_time_offsets():
 
 
 def test_the_fallback_and_the_cost_gate():
-    dropped = _labels(_labeler(fallback='drop', compare_ipm=False))
+    dropped = _labels(_labeler(fallback='drop', compare_previous=False))
     assert dropped['s/0'].labels.tolist() == [0]
     assert len(dropped['s/1']) == 0
     # a gate no element passes: the crossing line's instance falls back
-    gated = _labeler(max_cost=0.0, compare_ipm=False)
+    gated = _labeler(max_cost=0.0, compare_previous=False)
     labels = _labels(gated)['s/0']
     assert sorted(labels.labels.tolist()) == [0, 2]
     assert gated.stats['replaced'] == 1
@@ -104,26 +117,39 @@ def test_the_fallback_and_the_cost_gate():
     np.testing.assert_allclose(line[:, 0], 14.0, atol=0.3)  # flat IPM
 
 
-def test_an_instance_keeps_the_better_supported_of_moved_and_ipm_labels():
-    """The views alone leave the moved line a little off; the flat IPM
-    labels of this flat ground are exact, and label the instance better:
-    they are kept. IPM on a ground 0.5 m too high (every line too near)
-    labels it worse: the moved line is kept."""
-    exact = _labeler(anchor_weight=0.0, fallback='drop', compare_ipm=True)
+def test_an_instance_keeps_the_better_supported_of_moved_and_previous():
+    """The views alone leave the moved line a little off; the previous
+    labels (flat IPM of this flat ground) are exact, and label the instance
+    better: they are kept. Previous labels from a ground 0.5 m too high
+    (every line too near) label it worse: the moved line is kept."""
+    exact = _labeler(anchor_weight=0.0, fallback='drop',
+                     compare_previous=True)
     labels = _labels(exact)['s/0']
-    assert exact.stats['ipm_better'] == 1
+    assert exact.stats['previous_better'] == 1
     line = labels.points[labels.labels == 0][0]
     np.testing.assert_allclose(line[:, 0], 14.0, atol=0.15)
-    high = _labeler(anchor_weight=0.0, fallback='drop', compare_ipm=True,
-                    ipm=dict(mode='flat', ground_height=0.5))
+    high = _labeler(_ipm(ground_height=0.5), anchor_weight=0.0,
+                    fallback='drop', compare_previous=True)
     labels = _labels(high)['s/0']
-    assert high.stats['ipm_better'] == 0
+    assert high.stats['previous_better'] == 0
     assert abs(labels.points[labels.labels == 0][0][:, 0].mean() - 14) < 0.25
 
 
-def test_the_pieces_of_an_instance_no_prediction_covers_come_from_ipm():
+def test_the_previous_labels_anchor_the_move():
+    """Anchored to previous labels 0.5 m too near (a ground too high),
+    the moved line lands nearer than the views alone put it."""
+    def moved(weight):
+        labels = _labels(_labeler(_ipm(ground_height=0.5),
+                                  anchor_weight=weight,
+                                  compare_previous=False))['s/0']
+        return labels.points[labels.labels == 0][0][:, 0].mean()
+
+    assert moved(5.0) < moved(0.0) - 0.2
+
+
+def test_the_pieces_of_an_instance_no_prediction_covers_are_kept():
     """A boundary seen in two pieces (one instance id), only the near
-    one predicted: with ``fill_gaps`` its far piece comes from the IPM
+    one predicted: with ``fill_gaps`` its far piece comes from the previous
     labels, without it the instance has the predicted piece only."""
     near, far = _line([6, 3, 0.0], [12, 3, 0.0], 1000), _line(
         [24, 3, 0.0], [29, 3, 0.0], 1000)  # beyond split_curves' 10 m gap
@@ -132,19 +158,16 @@ def test_the_pieces_of_an_instance_no_prediction_covers_come_from_ipm():
 
     def labels(**kwargs):
         labeler = LABEL_GENERATORS.build(
-            dict(type='MultiViewLabeler', compare_ipm=False,
-                 ipm=dict(mode='flat', ground_height=0.0), **kwargs),
+            dict(type='MultiViewLabeler', compare_previous=False, **kwargs),
             default_args=dict(
                 predictions={'s/0': MapPrediction('s/0', MapElements(
                     [2], predicted[None], [0.9]))},
                 matches={'s/0': InstanceMatches('s/0', 1, [0], [7], [7],
                                                 [0], [0.1], [0.1], [0.0])}))
-        frame = scene.frames[0]
-        views = [frame] + scene.frames[1:]
-        ipm = labeler.ipm.frame_points(frame, [], None, 0.0)
+        views = scene.frames
         matches = labeler.matches['s/0']
         out = labeler.label_frame(views, matches.select(
-            labeler.predictions['s/0']), matches, ipm)
+            labeler.predictions['s/0']), matches, _ipm(scene)['s/0'])
         return out, labeler.stats
 
     filled, stats = labels(fill_gaps=2.0)
@@ -160,7 +183,12 @@ def test_bad_settings_and_missing_inputs_are_refused():
         _labeler(fallback='nerf')
     with pytest.raises(ValueError, match='xy_rang'):
         _labeler(search=dict(xy_rang=1.0))
-    labeler = LABEL_GENERATORS.build(
-        dict(type='MultiViewLabeler', ipm=dict(mode='flat')))
+    labeler = LABEL_GENERATORS.build(dict(type='MultiViewLabeler'))
     with pytest.raises(ValueError, match='s/0: no predictions'):
         _labels(labeler)
+    with pytest.raises(ValueError, match='s/1: not in the previous'):
+        _labels(_labeler({'s/0': _ipm()['s/0']}))
+    # a previous set made before instance ids were recorded
+    bare = {t: MapElements(e.labels, e.points) for t, e in _ipm().items()}
+    with pytest.raises(ValueError, match='s/0: .*records no instance ids'):
+        _labels(_labeler(bare))

@@ -108,6 +108,7 @@ def test_fit_instances_groups_clips_and_resamples():
     label[0] = 2  # a stray class vote does not change the majority
     elements = fit_instances(points, instance, label, PC_RANGE, 20)
     assert elements.labels.tolist() == [0, 1]
+    assert elements.instances.tolist() == [3, 7]  # what each labels
     assert elements.points.shape == (2, 20, 3)
     divider, crossing = elements.points
     assert np.abs(divider[:, 0]).max() <= 30 + 1e-9
@@ -157,6 +158,7 @@ def test_fit_instances_splits_a_ring_leaving_and_reentering_the_range():
     elements = fit_instances(points, np.ones(len(ring), int),
                              np.full(len(ring), 2), PC_RANGE, 20)
     assert elements.labels.tolist() == [2, 2]
+    assert elements.instances.tolist() == [1, 1]  # both pieces: the ring
     np.testing.assert_allclose(np.abs(elements.points[:, :, 1]), 8.0,
                                atol=1e-6)
     np.testing.assert_allclose(np.ptp(elements.points[:, :, 0], axis=1),

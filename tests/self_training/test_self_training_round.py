@@ -21,21 +21,28 @@ class CountingGovernor:
         return torch.get_num_threads()
 
 
-def test_every_long_stage_steps_the_governor(repo_root, round_inputs,
-                                             tmp_path):
-    root, checkpoint = round_inputs
+def _round_config(path, root, **options):
+    """``path``'s config on the one-scene world ``root``, every prediction
+    of the untrained model kept by the matcher."""
     init_default_scope('maprf')
-    cfg = Config.fromfile(f'{repo_root}/configs/maprf_synthetic.py')
+    cfg = Config.fromfile(path)
     cfg.merge_from_dict({
         'train_dataloader.dataset.data_root': root,
         'train_dataloader.dataset.world.frames': 20,
         'train_dataloader.dataset.scenes': dict(train=1, val=1),
+        'self_training.matcher.min_score': 0.0,
+        'self_training.matcher.max_geometric_cost': 100.0, **options})
+    return cfg
+
+
+def test_every_long_stage_steps_the_governor(repo_root, round_inputs,
+                                             tmp_path):
+    root, checkpoint = round_inputs
+    cfg = _round_config(f'{repo_root}/configs/maprf_synthetic.py', root, **{
         'self_training.rays.labelled': 64,
         'self_training.rays.background': 64,
         'self_training.nerf_train.batch_frames': 4,
-        'self_training.labeler.max_rays': 128,
-        'self_training.matcher.min_score': 0.0,
-        'self_training.matcher.max_geometric_cost': 100.0})
+        'self_training.labeler.max_rays': 128})
     governor = CountingGovernor()
     report = SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
                                progress=False, governor=governor).run()
@@ -98,3 +105,44 @@ def test_a_matcher_never_matches_against_the_gt(repo_root, round_inputs,
                        'previous_labels'):
         SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r2.json'),
                           progress=False).run()
+
+
+def test_a_multi_view_round_labels_from_the_previous_round(
+        repo_root, round_inputs, tmp_path):
+    """The multi-view labeler reads the previous round's label set (its
+    instance ids): without one the round is refused; round 1 labels from
+    the IPM labels, round 2 from round 1's, and each set records which
+    set it came from and the instance of every element."""
+    import pytest
+
+    from projects.maprf.label_generators import IPMLabeler, write_label_set
+    from projects.maprf.registry import DATASETS
+    from projects.maprf.structures import load_map_json
+    from projects.maprf.utils import file_digest
+    root, checkpoint = round_inputs
+    cfg = _round_config(f'{repo_root}/configs/maprf/maprf_multi_view.py',
+                        root)
+    with pytest.raises(ValueError, match='MultiViewLabeler labels from the '
+                       'previous round\'s label set'):
+        SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
+                          progress=False).run()
+    ipm = str(tmp_path / 'ipm.json')
+    frames = DATASETS.build(dict(cfg.train_dataloader.dataset, label_file=None,
+                                 pipeline=[], load_images=False,
+                                 load_labels2d=True, test_mode=False))
+    write_label_set(IPMLabeler(mode='flat'), frames, ipm, 'train',
+                    progress=False)
+    previous = ipm
+    for r in (1, 2):
+        out = str(tmp_path / f'r{r}.json')
+        SelfTrainingRound(cfg, checkpoint, out, previous_labels=previous,
+                          round_index=r, progress=False).run()
+        labels = load_map_json(out)
+        generator = labels.meta['generator']
+        assert generator['previous_labels'] == previous
+        assert generator['previous_labels_digest'] == file_digest(previous)
+        samples = list(labels.samples.values())
+        assert sum(len(s) for s in samples) > 0
+        assert all(s.instances is not None and (s.instances > 0).all()
+                   for s in samples if len(s))
+        previous = out

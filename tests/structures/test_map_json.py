@@ -37,6 +37,29 @@ def test_round_trip(tmp_path):
     assert os.listdir(tmp_path / 'out') == ['pred.json']  # no temp left
 
 
+def test_instance_ids_round_trip_where_a_generator_gives_them(tmp_path):
+    with_ids = MapElements([0, 2], np.zeros((2, 4, 3)), instances=[7, 0])
+    path = str(tmp_path / 'labels.json')
+    dump_map_json(path, [MapJSONSample.from_elements('s/0', with_ids),
+                         MapJSONSample.from_elements('s/1', with_ids[:0]),
+                         MapJSONSample.from_elements(
+                             's/2', MapElements([1], np.zeros((1, 4, 3))))],
+                  with_scores=False)
+    raw = json.load(open(path))['samples']
+    assert [e['instance'] for e in raw[0]['elements']] == [7, 0]
+    assert 'instance' not in raw[2]['elements'][0]
+    loaded = load_map_json(path).samples
+    back = loaded['s/0'].to_elements(4)
+    assert back.instances.tolist() == [7, 0]
+    assert back[back.labels == 2].instances.tolist() == [0]
+    assert loaded['s/2'].instances is None
+    assert loaded['s/2'].to_elements(4).instances is None
+    # an element without one in a sample whose others have one: 0 (none)
+    mixed = write(tmp_path, dict(samples=[dict(token='a/0', elements=[
+        element(instance=3), element()])]))
+    assert load_map_json(mixed).samples['a/0'].instances.tolist() == [3, 0]
+
+
 def test_score_defaults_to_one_and_gzip(tmp_path):
     import gzip
     path = str(tmp_path / 'gt.json.gz')
@@ -66,6 +89,12 @@ def test_score_defaults_to_one_and_gzip(tmp_path):
      "duplicate token 'a/0' (samples 0 and 1)"),
     ([dict(token='a/0', elements=[element(score='high')])],
      "sample 'a/0', element 0: score must be a finite number"),
+    ([dict(token='a/0', elements=[element(), element(instance=-1)])],
+     "sample 'a/0', element 1: instance must be an integer >= 0"),
+    ([dict(token='a/0', elements=[element(instance=2.5)])],
+     "sample 'a/0', element 0: instance must be an integer >= 0"),
+    ([dict(token='a/0', elements=[element(instance=True)])],
+     "sample 'a/0', element 0: instance must be an integer >= 0"),
 ])
 def test_malformed_files_name_the_problem(tmp_path, samples, message):
     path = write(tmp_path, dict(samples=samples))

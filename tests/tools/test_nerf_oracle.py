@@ -113,19 +113,32 @@ def test_an_untrained_round_labels_the_elements(repo_root, world,
 
 def test_a_multi_view_round_moves_offset_conditions_nearer(
         repo_root, world, tmp_path):
-    """The moves alone (the compare with the IPM labels off: on this
-    one-scene world it gives boundaries their IPM labels, which are
-    farther off than these conditions)."""
+    """The moves alone (the compare with the previous labels, the world's
+    IPM labels, off: on this one-scene world it gives boundaries their IPM
+    labels, which are farther off than these conditions)."""
     root, _ = world
     out, conditions = str(tmp_path / 'mv.json'), str(tmp_path / 'cond.json')
+    ipm = str(tmp_path / 'ipm.json')
     options = _world_options(root) + [
-        'self_training.labeler.compare_ipm=False']
+        'self_training.labeler.compare_previous=False']
     proc = subprocess.run(
-        [sys.executable, 'tools/nerf_oracle.py', '--config', CONFIG,
-         '--out', out, '--quiet', '--offset-xy', '1.0', '--offset-z', '0.5',
-         '--self-training',
-         'configs/_base_/self_training/multi_view_cpu.py',
-         '--conditions-out', conditions, '--cfg-options', *options],
+        [sys.executable, 'tools/make_labels.py', 'ipm', '--data', root,
+         '--split', 'train', '--out', ipm, '--quiet'],
+        capture_output=True, text=True, cwd=repo_root)
+    assert proc.returncode == 0, proc.stderr
+    args = ['--config', CONFIG, '--out', out, '--quiet', '--offset-xy',
+            '1.0', '--offset-z', '0.5', '--self-training',
+            'configs/_base_/self_training/multi_view_cpu.py',
+            '--conditions-out', conditions]
+    # the labeler reads the previous round's labels: none given, an error
+    proc = subprocess.run(
+        [sys.executable, 'tools/nerf_oracle.py', *args, '--cfg-options',
+         *options], capture_output=True, text=True, cwd=repo_root)
+    assert proc.returncode != 0
+    assert 'MultiViewLabeler labels from the previous' in proc.stderr
+    proc = subprocess.run(
+        [sys.executable, 'tools/nerf_oracle.py', *args, '--previous-labels',
+         ipm, '--cfg-options', *options],
         capture_output=True, text=True, cwd=repo_root)
     assert proc.returncode == 0, proc.stderr
     gt = load_map_json(osp.join(root, 'gt', 'train.json'))
@@ -134,6 +147,7 @@ def test_a_multi_view_round_moves_offset_conditions_nearer(
     assert given.meta['oracle']['offset_xy'] == 1.0
     labels = load_map_json(out)
     assert labels.meta['generator']['generator'] == 'MultiViewLabeler'
+    assert labels.meta['generator']['previous_labels'] == ipm
     before = element_distances(given.samples, gt.samples, dims=3)
     after = element_distances(labels.samples, gt.samples, dims=3)
     for name in ('divider', 'boundary'):

@@ -208,9 +208,10 @@ def test_two_processes(repo_root, loop, tmp_path):
     # the predictions as labels (no field)
     ('configs/maprf/ablations/maprf_no_nerf.py', 'self_training.labeler.',
      '--cfg-options'),
-    # the multi-view labeler with its IPM anchors and compare
+    # the multi-view labeler with its previous (IPM) labels as anchors,
+    # compare and fallback
     ('configs/maprf/maprf_multi_view.py', 'self_training.labeler.',
-     '--cfg-options')],
+     '--previous-labels', 'IPM', '--cfg-options')],
     ids=['hierarchical-ipm-fallback', 'prediction-labels', 'multi-view'])
 def test_other_rounds_behind_the_firewall(repo_root, loop, tmp_path,
                                           variant):

@@ -104,9 +104,10 @@ class OracleRound(SelfTrainingRound):
     stages stepping ``governor`` (a :class:`ThreadGovernor`) as a round
     does."""
 
-    def __init__(self, cfg, out, oracle, gt_file, progress=True,
-                 governor=None):
-        super().__init__(cfg, checkpoint='', out=out, progress=progress,
+    def __init__(self, cfg, out, oracle, gt_file, previous_labels=None,
+                 progress=True, governor=None):
+        super().__init__(cfg, checkpoint='', out=out,
+                         previous_labels=previous_labels, progress=progress,
                          governor=governor)
         self.oracle = oracle
         self.gt_file = gt_file

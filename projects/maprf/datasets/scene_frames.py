@@ -6,10 +6,14 @@ from typing import Dict, Iterator, List, Optional, Sequence
 
 import numpy as np
 
-__all__ = ['SceneFrames', 'dataset_scenes', 'frames_at_offsets']
+__all__ = ['MIN_BASELINE', 'SceneFrames', 'dataset_scenes',
+           'frames_at_offsets']
 
 #: Loaded frames kept per scene (a frame and its neighbours are reused).
 _CACHE_SIZE = 64
+#: Where the ego stood still, auxiliary frames are the first at least this
+#: far away, metres (the default of every user of :meth:`neighbours`).
+MIN_BASELINE = 4.0
 
 
 def frames_at_offsets(timestamps: np.ndarray, offsets: Sequence[float],

@@ -29,6 +29,9 @@ class BaseLabelGenerator(metaclass=ABCMeta):
     #: whether a self-training round trains an MC-NeRF for it (its
     #: ``nerf`` argument)
     needs_nerf: bool = False
+    #: whether a self-training round gives it the previous round's label
+    #: set (its ``previous`` argument: token -> MapElements)
+    needs_previous: bool = False
 
     def description(self) -> str:
         """A short name for progress bars and logs."""

@@ -40,7 +40,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..datasets.scene_frames import SceneFrames
+from ..datasets.scene_frames import MIN_BASELINE, SceneFrames
 from ..geometry import HeightField
 from ..registry import LABEL_GENERATORS
 from ..structures import LabelledRays, MapElements
@@ -124,7 +124,7 @@ class IPMLabeler(BaseLabelGenerator):
                  cross_slope_sides: int = 2,
                  max_distance: float = 60.0,
                  dilate: int = 1,
-                 min_baseline: float = 4.0,
+                 min_baseline: float = MIN_BASELINE,
                  accumulate: bool = False,
                  pc_range: Sequence[float] = (-30.0, -15.0, -5.0, 30.0, 15.0,
                                               3.0),
@@ -339,12 +339,13 @@ class IPMLabeler(BaseLabelGenerator):
                 when accumulating, its neighbours.
 
         Returns:
-            MapElements: (N, P, 3) ego frame, no scores.
+            MapElements: (N, P, 3) ego frame, no scores, the instance id
+            each element was fitted from.
         """
         points, classes, instances = (np.concatenate(x)
                                       for x in zip(*groups))
         if not len(points):
-            return MapElements.empty(self.num_points, 3)
+            return MapElements.empty(self.num_points, 3, with_instances=True)
         return fit_instances(points, instances, classes, self.pc_range,
                              self.num_points)
 

@@ -8,65 +8,55 @@ Matching's ``instances``), a rigid offset is searched
 (:func:`fit_offsets`) that minimises the element's support cost in the
 views (the frame and its auxiliary frames, picked as the IPM labels pick
 theirs: :meth:`SceneFrames.neighbours` with ``min_baseline``) plus
-``anchor_weight`` times its mean robust distance from the instance's IPM
-points (the ground's prior: the views fix a line up to a move within the
+``anchor_weight`` times its mean robust distance from the instance's
+elements in the previous round's label set (the elevation-IPM labels in
+round 1: the ground's prior. The views fix a line up to a move within the
 plane through the camera and the line, which for lines along the drive
-the auxiliary views hardly tilt; the ground model tells where in that
+the auxiliary views hardly tilt; the previous labels tell where in that
 plane a marking lies). The pseudo label is the moved element, clipped to
-the perception range, with its instance's class (the 2D labels' majority).
+the perception range, with its instance's class (the 2D labels' majority)
+and its instance id, which the next round reads.
 
-Nothing is lost where the predictions are silent or wrong:
+Nothing the previous round had is lost where the predictions are silent
+or wrong:
 
-- an instance of the frame that no kept prediction explains gets its IPM
-  labels (``fallback='ipm'``; ``'drop'``: none), and with ``fill_gaps``
-  the IPM pieces of an explained one that lie away from its moved
-  elements are added (a boundary ring seen in pieces, only some of them
-  predicted; off by default: from GT conditions it added duplicates);
+- an instance of the frame that no kept prediction explains keeps its
+  elements of the previous label set (``fallback='previous'``; ``'drop'``:
+  none), and with ``fill_gaps`` the previous pieces of an explained one
+  that lie away from its moved elements are added (a boundary ring seen
+  in pieces, only some of them predicted; off by default: from GT
+  conditions it added duplicates);
 - with ``max_cost``, a moved element whose support cost is still above
   it is not kept, and its instance falls back the same way;
-- with ``compare_ipm``, an instance whose IPM labels label it better than
-  its moved elements (a lower mean support cost plus share of its pixels
-  in the frame left uncovered) takes its IPM labels: the round keeps the
-  better-supported of the new label and the one the loop started from, by
-  the 2D labels alone. On the real round 1 it keeps the labels at the IPM
-  labels' level (0.374 3D mAP on 13 scenes, IPM 0.378, 0.302 without
-  it); from GT conditions it costs a little, since the views cannot see
-  the errors that matter most (a move within the plane of camera and
-  line) and the IPM elevation was searched for exactly this agreement
-  (docs/benchmarks.md, "What the field adds").
+- with ``compare_previous``, an instance whose previous elements label it
+  better than its moved elements (a lower mean support cost plus share of
+  its pixels in the frame left uncovered) keeps the previous ones: the
+  round keeps the better-supported of the new label and the last round's,
+  by the 2D labels alone (docs/benchmarks.md, "What the field adds").
 
-Inputs are the 2D labels, calibration, poses and the map model's
-predictions and matches: nothing here reads a 3D map.
+The previous label set must record each element's instance id (the IPM
+labeler's and this labeler's sets do). Inputs are the 2D labels,
+calibration, poses, the map model's predictions and matches and the
+previous label set: nothing here reads a 3D map.
 """
 from typing import Dict, Optional, Sequence
 
 import numpy as np
 import torch
 
-from ..datasets.scene_frames import SceneFrames
+from ..datasets.scene_frames import MIN_BASELINE, SceneFrames
 from ..registry import LABEL_GENERATORS
 from ..structures import (NO_INSTANCE, InstanceMatches, MapElements,
                           MapPrediction, clip_polyline, resample_polylines)
 from .base_label_generator import BaseLabelGenerator
-from .ipm_labeler import IPMLabeler
 from .multi_view_fit import (InstanceViews, fit_offsets, support_costs,
                              visible_points)
-from .polyline_fitting import fit_instances
 
 __all__ = ['MultiViewLabeler']
 
-_FALLBACKS = ('drop', 'ipm')
+_FALLBACKS = ('drop', 'previous')
 _SEARCH = dict(xy_range=2.4, xy_step=0.6, z_range=1.2, z_step=0.4, levels=3,
                prior_weight=0.005)
-
-
-def _joined(parts: Sequence[MapElements], num_points: int) -> MapElements:
-    """The elements of several sets one after the other."""
-    parts = [p for p in parts if len(p)]
-    if not parts:
-        return MapElements.empty(num_points, 3)
-    return MapElements(np.concatenate([p.labels for p in parts]),
-                       np.concatenate([p.points for p in parts]))
 
 
 @LABEL_GENERATORS.register_module()
@@ -79,13 +69,14 @@ class MultiViewLabeler(BaseLabelGenerator):
         matches (dict): token -> the frame's InstanceMatches (a matcher
             that matches 2D instances; elements matched to none are not
             labels).
-        ipm (dict, optional): :class:`IPMLabeler` arguments: the anchors,
-            the fallback and the auxiliary frames' ``min_baseline``
-            (default: the elevation labeler's defaults).
+        previous (dict): token -> the frame's elements in the previous
+            round's label set (MapElements with ``instances``).
+        min_baseline (float): where the ego stood still, the auxiliary
+            frames are the first at least this far away, metres (the
+            IPM labels' default).
         aux_offsets (Sequence[float], optional): the views' auxiliary
-            frames at these time offsets, seconds (None: the IPM labels'
-            own, the sample contract's neighbours; ``[]``: the frame
-            alone); the IPM points keep theirs.
+            frames at these time offsets, seconds (None: the sample
+            contract's neighbours; ``[]``: the frame alone).
         search (dict, optional): :func:`fit_offsets` grid and prior
             (``xy_range``, ``xy_step``, ``z_range``, ``z_step``, metres;
             ``levels``; ``prior_weight`` per square metre).
@@ -93,33 +84,36 @@ class MultiViewLabeler(BaseLabelGenerator):
             pixels of the default world's labels).
         min_visible (float): views seeing a smaller share of an element's
             points do not count.
-        anchor_weight (float): weight of the IPM points' distance (0: the
-            views alone).
+        anchor_weight (float): weight of the distance from the instance's
+            previous elements (0: the views alone).
         anchor_sigma (float): its robust scale, metres.
         max_cost (float, optional): moved elements costing more are
             replaced by their instance's fallback (None: all kept).
-        compare_ipm (bool): an instance whose IPM labels label it better
-            than its moved elements (a lower mean support cost plus share
-            of its own-view pixels left uncovered) takes its IPM labels
-            instead.
-        fill_gaps (float, optional): an explained instance's IPM pieces
-            whose median distance from its moved elements is above this
-            are added (the parts no kept prediction covers), metres (None:
-            none).
-        fallback (str): 'ipm' or 'drop'.
+        compare_previous (bool): an instance whose previous elements label
+            it better than its moved elements (a lower mean support cost
+            plus share of its own-view pixels left uncovered) keeps them.
+        fill_gaps (float, optional): an explained instance's previous
+            pieces whose median distance from its moved elements is above
+            this are added (the parts no kept prediction covers), metres
+            (None: none).
+        fallback (str): 'previous' or 'drop'.
         pc_range (Sequence[float]): perception range (x_min, y_min, z_min,
             x_max, y_max, z_max), ego frame, metres.
         num_points (int): points per element, P.
         provenance (dict, optional): JSON-ready provenance of the
-            predictions and matches, recorded in :meth:`settings`.
+            predictions, matches and previous label set, recorded in
+            :meth:`settings`.
     """
 
     label_set = 'multi_view'
+    #: the round gives it the previous round's label set as ``previous``
+    needs_previous = True
 
     def __init__(self,
                  predictions: Optional[Dict[str, MapPrediction]] = None,
                  matches: Optional[Dict[str, InstanceMatches]] = None,
-                 ipm: Optional[dict] = None,
+                 previous: Optional[Dict[str, MapElements]] = None,
+                 min_baseline: float = MIN_BASELINE,
                  aux_offsets: Optional[Sequence[float]] = None,
                  search: Optional[dict] = None,
                  sigma: float = 0.0075,
@@ -127,9 +121,9 @@ class MultiViewLabeler(BaseLabelGenerator):
                  anchor_weight: float = 1.0,
                  anchor_sigma: float = 0.5,
                  max_cost: Optional[float] = None,
-                 compare_ipm: bool = True,
+                 compare_previous: bool = True,
                  fill_gaps: Optional[float] = None,
-                 fallback: str = 'ipm',
+                 fallback: str = 'previous',
                  pc_range: Sequence[float] = (-30.0, -15.0, -5.0, 30.0, 15.0,
                                               3.0),
                  num_points: int = 20,
@@ -147,8 +141,8 @@ class MultiViewLabeler(BaseLabelGenerator):
                              f'{anchor_sigma} and {anchor_weight}')
         self.predictions = predictions or {}
         self.matches = matches or {}
-        self.ipm_cfg = dict(ipm or {})
-        self.ipm = IPMLabeler(**self.ipm_cfg)
+        self.previous = previous or {}
+        self.min_baseline = float(min_baseline)
         self.aux_offsets = (None if aux_offsets is None else
                             [float(t) for t in aux_offsets])
         self.search = {**_SEARCH, **(search or {})}
@@ -157,7 +151,7 @@ class MultiViewLabeler(BaseLabelGenerator):
         self.anchor_weight = float(anchor_weight)
         self.anchor_sigma = float(anchor_sigma)
         self.max_cost = max_cost
-        self.compare_ipm = bool(compare_ipm)
+        self.compare_previous = bool(compare_previous)
         self.fill_gaps = None if fill_gaps is None else float(fill_gaps)
         self.fallback = fallback
         self.pc_range = tuple(float(v) for v in pc_range)
@@ -165,12 +159,12 @@ class MultiViewLabeler(BaseLabelGenerator):
         self.provenance = dict(provenance or {})
         #: counts over the frames labelled so far: kept predictions
         #: ``moved`` (and ``replaced`` by their fallback, over
-        #: ``max_cost``), instances whose IPM labels were ``ipm_better``,
-        #: IPM pieces added in ``gaps``, frame ``instances`` and those
-        #: labelled by the ``fallback``;
+        #: ``max_cost``), instances whose previous elements were
+        #: ``previous_better``, previous pieces added in ``gaps``, frame
+        #: ``instances`` and those labelled by the ``fallback``;
         #: ``cost_before`` and ``cost_after``: the moved elements' summed
         #: support costs
-        self.stats = dict(frames=0, moved=0, replaced=0, ipm_better=0,
+        self.stats = dict(frames=0, moved=0, replaced=0, previous_better=0,
                           gaps=0, instances=0, fallback=0, cost_before=0.0,
                           cost_after=0.0)
 
@@ -179,35 +173,35 @@ class MultiViewLabeler(BaseLabelGenerator):
 
     def settings(self) -> dict:
         """The labeler's settings and its inputs' provenance."""
-        return dict(generator='MultiViewLabeler', ipm=self.ipm.settings(),
+        return dict(generator='MultiViewLabeler',
+                    min_baseline=self.min_baseline,
                     aux_offsets=self.aux_offsets, search=dict(self.search),
                     sigma=self.sigma,
                     min_visible=self.min_visible,
                     anchor_weight=self.anchor_weight,
                     anchor_sigma=self.anchor_sigma, max_cost=self.max_cost,
-                    compare_ipm=self.compare_ipm, fill_gaps=self.fill_gaps,
-                    fallback=self.fallback, pc_range=list(self.pc_range),
+                    compare_previous=self.compare_previous,
+                    fill_gaps=self.fill_gaps, fallback=self.fallback,
+                    pc_range=list(self.pc_range),
                     num_points=self.num_points, **self.provenance)
 
-    def _in_range(self, points: np.ndarray) -> np.ndarray:
-        x_min, y_min, _, x_max, y_max, _ = self.pc_range
-        return ((points[:, 0] >= x_min) & (points[:, 0] <= x_max)
-                & (points[:, 1] >= y_min) & (points[:, 1] <= y_max))
-
-    def _clipped(self, labels: np.ndarray, points: np.ndarray
-                 ) -> MapElements:
+    def _clipped(self, labels: np.ndarray, points: np.ndarray,
+                 instances: np.ndarray) -> MapElements:
         """Elements cut to the perception range and resampled."""
         box = (self.pc_range[0], self.pc_range[1], self.pc_range[3],
                self.pc_range[4])
-        kept_labels, lines = [], []
-        for label, line in zip(labels.tolist(), points):
+        kept_labels, lines, owners = [], [], []
+        for label, line, k in zip(labels.tolist(), points,
+                                  instances.tolist()):
             for piece in clip_polyline(line, box, 1.0):
                 kept_labels.append(label)
                 lines.append(piece)
+                owners.append(k)
         if not lines:
-            return MapElements.empty(self.num_points, 3)
+            return MapElements.empty(self.num_points, 3, with_instances=True)
         return MapElements(kept_labels,
-                           resample_polylines(lines, self.num_points))
+                           resample_polylines(lines, self.num_points),
+                           instances=owners)
 
     def _score(self, views: InstanceViews, k: int,
                points: np.ndarray) -> float:
@@ -223,60 +217,46 @@ class MultiViewLabeler(BaseLabelGenerator):
         dense = resample_polylines(points, 4 * self.num_points)
         return cost + 1.0 - views.coverage(dense, int(rows[0]))
 
-    def _instance_ipm(self, ipm_points: tuple, k: int) -> MapElements:
-        """The IPM labels of instance ``k`` (its points fitted)."""
-        points, classes, instances = ipm_points
-        mask = instances == k
-        return fit_instances(points[mask], instances[mask], classes[mask],
-                             self.pc_range, self.num_points)
-
-    def _ipm_better(self, views: InstanceViews, ipm_points: tuple,
-                    owners: np.ndarray, moved: np.ndarray,
-                    keep: np.ndarray) -> tuple:
-        """The moved elements whose instance's IPM labels label it better
-        (:meth:`_score`) than they do together.
-
-        Returns:
-            tuple: ``worse`` (F,) bool, and the IPM labels that replace
-            them (MapElements).
-        """
+    def _previous_better(self, views: InstanceViews, previous: MapElements,
+                         owners: np.ndarray, moved: np.ndarray,
+                         keep: np.ndarray) -> np.ndarray:
+        """(F,) bool: the moved elements whose instance's previous
+        elements label it better (:meth:`_score`) than they do together;
+        those instances keep their previous elements."""
         worse = np.zeros(len(owners), bool)
-        better = []
         for k in np.unique(owners[keep]):
-            ipm = self._instance_ipm(ipm_points, k)
+            before = previous.points[previous.instances == k]
             mine = keep & (owners == k)
-            if len(ipm) and (self._score(views, k, ipm.points)
-                             < self._score(views, k, moved[mine])):
+            if len(before) and (self._score(views, k, before)
+                                < self._score(views, k, moved[mine])):
                 worse |= mine
-                better.append(ipm)
-                self.stats['ipm_better'] += 1
-        return worse, _joined(better, self.num_points)
+                self.stats['previous_better'] += 1
+        return worse
 
-    def _gaps(self, ipm_points: tuple, owners: np.ndarray, moved: np.ndarray,
-              keep: np.ndarray) -> MapElements:
-        """The IPM pieces of explained instances that lie away from their
-        moved elements (median distance of their points above
+    def _gaps(self, previous: MapElements, owners: np.ndarray,
+              moved: np.ndarray, keep: np.ndarray) -> MapElements:
+        """The previous pieces of explained instances that lie away from
+        their moved elements (median distance of their points above
         ``fill_gaps`` metres): the parts of an instance (a boundary ring
         seen in pieces) that no kept prediction covers."""
         pieces = []
         for k in np.unique(owners[keep]):
-            ipm = self._instance_ipm(ipm_points, k)
-            if not len(ipm):
+            before = previous[previous.instances == k]
+            if not len(before):
                 continue
             mine = resample_polylines(moved[keep & (owners == k)],
                                       4 * self.num_points).reshape(-1, 3)
-            dense = resample_polylines(ipm.points, 4 * self.num_points)
+            dense = resample_polylines(before.points, 4 * self.num_points)
             near = np.linalg.norm(dense[:, :, None] - mine[None, None],
                                   axis=-1).min(-1)  # (E, Q)
             away = np.median(near, axis=1) > self.fill_gaps
             if away.any():
-                pieces.append(MapElements(ipm.labels[away],
-                                          ipm.points[away]))
+                pieces.append(before[away])
                 self.stats['gaps'] += int(away.sum())
-        return _joined(pieces, self.num_points)
+        return MapElements.concatenate(pieces, self.num_points)
 
     def label_frame(self, samples: Sequence[dict], conditions: MapPrediction,
-                    matches: InstanceMatches, ipm_points: tuple
+                    matches: InstanceMatches, previous: MapElements
                     ) -> MapElements:
         """Pseudo labels of one frame.
 
@@ -286,21 +266,24 @@ class MultiViewLabeler(BaseLabelGenerator):
             conditions (MapPrediction): its kept predictions
                 (``matches.select`` of its prediction).
             matches (InstanceMatches): the frame's matches.
-            ipm_points (tuple): the frame's IPM points, classes and
-                instances (:meth:`IPMLabeler.frame_points`).
+            previous (MapElements): (E, P, 3) the frame's elements in the
+                previous label set, with ``instances``.
 
         Returns:
-            MapElements: (N, P, 3) ego frame, no scores.
+            MapElements: (N, P, 3) ego frame, no scores, with the instance
+            id each element labels.
         """
         views = InstanceViews.from_samples(samples)
-        points, classes, instances = ipm_points
-        near = self._in_range(points)
         rows = views.rows(matches.instances)
         fit = (rows >= 0) & (matches.instances != NO_INSTANCE)
+        owners = matches.instances[fit]
         elements = torch.from_numpy(
             conditions.elements.points[fit].astype(np.float64))
-        anchors = [torch.from_numpy(points[near & (instances == k)])
-                   for k in matches.instances[fit]]
+        dense = (resample_polylines(previous.points, 4 * self.num_points)
+                 if len(previous) else previous.points)
+        anchors = [torch.from_numpy(
+            dense[previous.instances == k].reshape(-1, 3).astype(np.float64))
+            for k in owners]
         offsets, costs, start = fit_offsets(
             elements, rows[fit], views, sigma=self.sigma,
             min_visible=self.min_visible, anchors=anchors,
@@ -311,19 +294,18 @@ class MultiViewLabeler(BaseLabelGenerator):
                 costs <= self.max_cost)
         self.stats['replaced'] += int((~keep).sum())
         lines = (elements + offsets[:, None]).numpy()
-        explained = matches.instances[fit][keep]
-        better = MapElements.empty(self.num_points, 3)
-        if self.compare_ipm:
-            worse, better = self._ipm_better(views, ipm_points,
-                                             matches.instances[fit], lines,
-                                             keep)
+        explained = owners[keep]
+        kept_before = np.zeros(len(previous), bool)
+        if self.compare_previous:
+            worse = self._previous_better(views, previous, owners, lines,
+                                          keep)
+            kept_before = np.isin(previous.instances, owners[worse])
             keep &= ~worse
-        gaps = (self._gaps(ipm_points, matches.instances[fit], lines, keep)
+        gaps = (self._gaps(previous, owners, lines, keep)
                 if self.fill_gaps is not None else
-                MapElements.empty(self.num_points, 3))
-        moved = _joined([self._clipped(views.labels[rows[fit]][keep],
-                                       lines[keep]), better, gaps],
-                        self.num_points)
+                MapElements.empty(self.num_points, 3, with_instances=True))
+        parts = [self._clipped(views.labels[rows[fit]][keep], lines[keep],
+                               owners[keep]), previous[kept_before], gaps]
         own = views.instances[(views.slots[:, 0] >= 0).any(-1)]
         missing = np.setdiff1d(own, explained)
         self.stats['frames'] += 1
@@ -331,22 +313,28 @@ class MultiViewLabeler(BaseLabelGenerator):
         self.stats['instances'] += len(own)
         self.stats['cost_before'] += float(start.sum())
         self.stats['cost_after'] += float(costs.sum())
-        if self.fallback == 'drop' or not len(missing):
-            return moved
-        rest = np.isin(instances, missing)
-        self.stats['fallback'] += len(np.unique(instances[rest]))
-        backup = (fit_instances(points[rest], instances[rest],
-                                classes[rest], self.pc_range,
-                                self.num_points) if rest.any() else
-                  MapElements.empty(self.num_points, 3))
-        return _joined([moved, backup], self.num_points)
+        if self.fallback == 'previous' and len(missing):
+            backup = np.isin(previous.instances, missing)
+            self.stats['fallback'] += len(np.unique(
+                previous.instances[backup]))
+            parts.append(previous[backup])
+        return MapElements.concatenate(parts, self.num_points)
+
+    def _previous_of(self, token: str) -> MapElements:
+        """The frame's previous elements, with instance ids."""
+        if token not in self.previous:
+            raise ValueError(f'{token}: not in the previous label set')
+        previous = self.previous[token]
+        if previous.instances is None:
+            raise ValueError(
+                f'{token}: the previous label set records no instance ids '
+                '(made before they were recorded: make it again, e.g. '
+                'with tools/make_labels.py ipm)')
+        return previous
 
     def label_scene(self, scene: SceneFrames) -> Dict[str, MapElements]:
         """Pseudo labels of every frame of a scene (each frame needs its
-        predictions and matches)."""
-        ground = self.ipm.scene_ground_height(scene.data_meta)
-        surface = (self.ipm.scene_surface(scene.poses, ground)
-                   if self.ipm.uses_surface else None)
+        predictions, matches and previous elements)."""
         out = {}
         for info in scene.infos:
             token = info['token']
@@ -355,16 +343,12 @@ class MultiViewLabeler(BaseLabelGenerator):
                                  'this frame')
             matches = self.matches[token]
             try:
-                sample = scene.sample(token)
-                ipm_points = self.ipm.frame_points(
-                    sample, [scene.sample(t) for t in
-                             self.ipm.neighbour_tokens(scene, info)],
-                    surface, ground)
-                views = [sample] + [scene.sample(t) for t in scene.neighbours(
-                    info, self.ipm.min_baseline, self.aux_offsets)]
+                views = [scene.sample(token)] + [
+                    scene.sample(t) for t in scene.neighbours(
+                        info, self.min_baseline, self.aux_offsets)]
                 out[token] = self.label_frame(
                     views, matches.select(self.predictions[token]), matches,
-                    ipm_points)
+                    self._previous_of(token))
             except (ValueError, IndexError, KeyError) as e:
                 raise ValueError(f'{token}: {e}') from e
         return out

@@ -319,14 +319,15 @@ def fit_instances(points: np.ndarray, instance: np.ndarray,
         max_area_change (float): see :func:`fit_polygon`.
 
     Returns:
-        MapElements: (N, P, 3), no scores.
+        MapElements: (N, P, 3), no scores; ``instances``: the instance id
+        each element was fitted from.
     """
     box = (pc_range[0], pc_range[1], pc_range[3], pc_range[4])
     lo = np.array(box[:2]) - margin
     hi = np.array(box[2:]) + margin
     near = ((points[:, :2] >= lo) & (points[:, :2] <= hi)).all(axis=1)
     points, instance, label = points[near], instance[near], label[near]
-    labels, lines = [], []
+    labels, lines, owners = [], [], []
     for inst in np.unique(instance):
         mask = instance == inst
         cls = int(np.bincount(label[mask]).argmax())
@@ -345,6 +346,8 @@ def fit_instances(points: np.ndarray, instance: np.ndarray,
             for piece in clip_polyline(curve, box, min_length):
                 labels.append(cls)
                 lines.append(piece)
+                owners.append(inst)
     if not lines:
-        return MapElements.empty(num_points, 3)
-    return MapElements(labels, resample_polylines(lines, num_points))
+        return MapElements.empty(num_points, 3, with_instances=True)
+    return MapElements(labels, resample_polylines(lines, num_points),
+                       instances=owners)

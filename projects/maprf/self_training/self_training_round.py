@@ -217,18 +217,35 @@ class SelfTrainingRound:
                         os.remove(path)
         return settings
 
+    def _previous_file(self, user: str, how: str) -> str:
+        """The previous round's label set, which ``user`` ``how`` reads
+        it (an error where the round was given none)."""
+        if not self.previous_labels:
+            raise ValueError(f'{user} {how} the previous round\'s label '
+                             'set: give the round its previous_labels')
+        return self.previous_labels
+
+    def _previous_elements(self, label_file: str) -> dict:
+        """token -> MapElements of the previous label set (refused where
+        its provenance says it may not feed a round)."""
+        previous = load_map_json(label_file)
+        problem = weak_label_problem(previous.meta)
+        if problem:
+            raise ValueError(f'{label_file}: the previous round\'s label '
+                             f'set may not feed a round: {problem}')
+        num_points = self.frames.num_points
+        return {t: s.to_elements(num_points)
+                for t, s in previous.samples.items()}
+
     @_weak_stage
     def match(self, predict: dict) -> dict:
         """Stage 2: the matcher's kept predictions (``matches.json``)."""
         matcher = MATCHERS.build(copy.deepcopy(self.settings.matcher))
-        label_file = self.previous_labels
-        if matcher.needs_labels and not label_file:
-            raise ValueError(f'{type(matcher).__name__} matches against the '
-                             'previous round\'s label set: give the round '
-                             'its previous_labels')
+        label_file = (self._previous_file(type(matcher).__name__,
+                                          'matches against')
+                      if matcher.needs_labels else None)
         settings = dict(predict=predict, matcher=matcher.settings(),
-                        label_file=label_file if matcher.needs_labels
-                        else None)
+                        label_file=label_file)
         if matcher.needs_views:  # where its auxiliary frames are
             rays = self.settings.rays
             settings.update(views=dict(aux_offsets=list(rays.aux_offsets),
@@ -236,18 +253,8 @@ class SelfTrainingRound:
                                        min_baseline=rays.min_baseline))
         if self._todo('match', settings):
             start = time.perf_counter()
-            labels = None
-            if matcher.needs_labels:
-                previous = load_map_json(label_file)
-                problem = weak_label_problem(previous.meta)
-                if problem:
-                    raise ValueError(
-                        f'{label_file}: {type(matcher).__name__} matches '
-                        'against the previous round\'s label set, and this '
-                        f'one may not feed a round: {problem}')
-                num_points = self.frames.num_points
-                labels = {t: s.to_elements(num_points)
-                          for t, s in previous.samples.items()}
+            labels = (self._previous_elements(label_file)
+                      if matcher.needs_labels else None)
             matches = match_split(
                 matcher, self.frames,
                 load_predictions(self.stages.path('predictions.json')),
@@ -338,7 +345,8 @@ class SelfTrainingRound:
             round=self.round_index, map_checkpoint=predict['checkpoint'],
             map_checkpoint_digest=predict['checkpoint_digest'],
             matcher=match['matcher'])
-        if self._labeler_type().needs_nerf:
+        labeler_type = self._labeler_type()
+        if labeler_type.needs_nerf:
             nerf, predictions, matches = load_round(self.stages.root,
                                                     self.device)
             provenance.update(nerf=before['nerf'],
@@ -350,6 +358,12 @@ class SelfTrainingRound:
                 self.stages.path('predictions.json'))
             matches = load_matches(self.stages.path('matches.json'))
             inputs = {}
+        if labeler_type.needs_previous:
+            label_file = self._previous_file(labeler_type.__name__,
+                                             'labels from')
+            provenance.update(previous_labels=osp.abspath(label_file),
+                              previous_labels_digest=file_digest(label_file))
+            inputs['previous'] = self._previous_elements(label_file)
         labeler = LABEL_GENERATORS.build(
             copy.deepcopy(self.settings.labeler),
             default_args=dict(inputs, predictions=predictions,

@@ -17,6 +17,8 @@ from typing import Optional, Tuple
 
 from mmengine.config import Config
 
+from ..datasets.scene_frames import MIN_BASELINE
+
 __all__ = ['NeRFTrainSettings', 'PredictSettings', 'RaySettings',
            'SelfTrainingSettings', 'plain_section', 'with_self_training']
 
@@ -76,7 +78,7 @@ class RaySettings:
     labelled: int = 1024
     background: int = 1024
     tolerance: float = 0.25
-    min_baseline: float = 4.0
+    min_baseline: float = MIN_BASELINE
     seed: int = 0
 
     def __post_init__(self):

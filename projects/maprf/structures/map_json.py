@@ -6,11 +6,15 @@
               "frame": "ego", "dims": 3, "source": "..."},
      "samples": [{"token": "scene-0001/000012",
                   "elements": [{"label": "divider", "score": 0.93,
+                                "instance": 4,
                                 "points": [[x, y, z], ...]}]}]}
 
-``score`` may be absent (1.0). All points of a file have 2 or 3
-coordinates. Loading validates everything and names the file, token and
-element index of the first problem; writing is atomic.
+``score`` may be absent (1.0). ``instance`` (optional, an integer >= 0)
+is the scene-wide 2D instance id the element labels, where its label
+generator knows it (0: none); a later round's labeler reads it. All
+points of a file have 2 or 3 coordinates. Loading validates everything
+and names the file, token and element index of the first problem; writing
+is atomic.
 """
 import math
 from dataclasses import dataclass, field
@@ -40,18 +44,24 @@ class MapJSONSample:
         polylines (list[ndarray]): N arrays (V_i, D), V_i >= 2, ego frame,
             metres.
         scores (ndarray): (N,) float64, 1.0 where the file gives none.
+        instances (ndarray, optional): (N,) int64 2D instance ids, None
+            where no element of the sample has one.
     """
 
     token: str
     labels: np.ndarray
     polylines: list
     scores: np.ndarray = field(default=None)
+    instances: Optional[np.ndarray] = None
 
     def __post_init__(self):
         self.labels = np.asarray(self.labels, dtype=np.int64).reshape(-1)
         if self.scores is None:
             self.scores = np.ones(len(self.labels))
         self.scores = np.asarray(self.scores, dtype=np.float64).reshape(-1)
+        if self.instances is not None:
+            self.instances = np.asarray(self.instances,
+                                        dtype=np.int64).reshape(-1)
 
     def __len__(self) -> int:
         return len(self.labels)
@@ -61,12 +71,13 @@ class MapJSONSample:
                       elements: MapElements) -> 'MapJSONSample':
         """The sample of ``elements`` (scores 1.0 if it has none)."""
         return cls(token, elements.labels.copy(), list(elements.points),
-                   elements.scores)
+                   elements.scores, elements.instances)
 
     def to_elements(self, num_points: int, dims: int = 3) -> MapElements:
         """:class:`MapElements` resampled to ``num_points`` points each."""
         return MapElements.from_polylines(self.labels, self.polylines,
-                                          num_points, self.scores, dims)
+                                          num_points, self.scores, dims,
+                                          self.instances)
 
 
 @dataclass
@@ -119,7 +130,7 @@ def _parse_sample(raw, index, path, class_ids):
     elements = raw.get('elements')
     if not isinstance(elements, list):
         _fail(path, where, "missing key 'elements' (a list)")
-    labels, polylines, scores = [], [], []
+    labels, polylines, scores, instances = [], [], [], []
     for e, element in enumerate(elements):
         at = f'{where}, element {e}'
         if not isinstance(element, dict):
@@ -135,11 +146,20 @@ def _parse_sample(raw, index, path, class_ids):
         if isinstance(score, bool) or not isinstance(
                 score, (int, float)) or not math.isfinite(score):
             _fail(path, at, f'score must be a finite number, got {score!r}')
+        instance = element.get('instance', 0)
+        if isinstance(instance, bool) or not isinstance(
+                instance, int) or instance < 0:
+            _fail(path, at, 'instance must be an integer >= 0, got '
+                  f'{instance!r}')
         labels.append(class_ids[label])
         polylines.append(_parse_points(element['points'], path, at))
         scores.append(float(score))
+        instances.append(instance)
+    has_instances = any('instance' in e for e in elements)
     return MapJSONSample(token, np.array(labels, dtype=np.int64), polylines,
-                         np.array(scores))
+                         np.array(scores),
+                         np.array(instances, np.int64) if has_instances
+                         else None)
 
 
 def load_map_json(path, classes: Sequence[str] = MAP_CLASSES) -> MapJSON:
@@ -216,13 +236,17 @@ def dump_map_json(path,
     out, dims = [], set()
     for sample in samples:
         elements = []
-        for label, polyline, score in zip(sample.labels, sample.polylines,
-                                          sample.scores):
+        instances = (sample.instances if sample.instances is not None else
+                     [None] * len(sample.labels))
+        for label, polyline, score, instance in zip(
+                sample.labels, sample.polylines, sample.scores, instances):
             polyline = np.asarray(polyline, dtype=np.float64)
             dims.add(polyline.shape[1])
             element = dict(label=classes[label], points=polyline.tolist())
             if with_scores:
                 element['score'] = float(score)
+            if instance is not None:
+                element['instance'] = int(instance)
             elements.append(element)
         out.append(dict(token=sample.token, elements=elements))
     if len(dims) > 1:
