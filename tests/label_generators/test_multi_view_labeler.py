@@ -89,6 +89,24 @@ def test_a_misplaced_prediction_is_moved_back_by_the_auxiliary_frames():
     assert stats['cost_after'] < stats['cost_before']
 
 
+def test_nothing_the_previous_set_had_is_lost():
+    """Previous elements no kept prediction explains stay, whatever their
+    instance (one no view sees, none at all); a frame without elements
+    (which can record no ids) is no error."""
+    previous = _ipm()
+    far = np.stack([np.linspace(5, 25, 20), np.full(20, 12.0),
+                    np.zeros(20)], 1)
+    previous['s/0'] = MapElements.concatenate([previous['s/0'], MapElements(
+        [0, 2], np.stack([far, far + [0, 1, 0]]), instances=[99, 0])], 20)
+    previous['s/1'] = MapElements.empty(20, 3)
+    labels = _labels(_labeler(previous, compare_previous=False))
+    assert sorted(labels['s/0'].instances.tolist()) == [0, 5, 6, 99]
+    assert len(labels['s/1']) == 0
+    dropped = _labels(_labeler(previous, compare_previous=False,
+                               fallback='drop'))
+    assert dropped['s/0'].instances.tolist() == [5]
+
+
 def test_the_views_auxiliary_frames_at_time_offsets():
     """Frame 0's views at +1 s and +2 s (frames 1 and 2: 10 m behind,
     8 m ahead) correct the prediction, +2 s alone in part, the frame alone

@@ -113,6 +113,9 @@ def test_a_multi_view_round_labels_from_the_previous_round(
     instance ids): without one the round is refused; round 1 labels from
     the IPM labels, round 2 from round 1's, and each set records which
     set it came from and the instance of every element."""
+    import json
+    import os
+
     import pytest
 
     from projects.maprf.label_generators import IPMLabeler, write_label_set
@@ -132,6 +135,22 @@ def test_a_multi_view_round_labels_from_the_previous_round(
                                  load_labels2d=True, test_mode=False))
     write_label_set(IPMLabeler(mode='flat'), frames, ipm, 'train',
                     progress=False)
+    # a set made before instance ids were recorded: refused, naming it,
+    # before the first stage runs
+    bare = str(tmp_path / 'bare.json')
+    with open(ipm) as f:
+        raw = json.load(f)
+    for sample in raw['samples']:
+        for element in sample['elements']:
+            del element['instance']
+    with open(bare, 'w') as f:
+        json.dump(raw, f)
+    with pytest.raises(ValueError, match='records none') as info:
+        SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r0.json'),
+                          previous_labels=bare, progress=False).run()
+    assert bare in str(info.value)
+    assert not os.path.exists(tmp_path / 'r0.json.round' /
+                              'predict.stage.json')
     previous = ipm
     for r in (1, 2):
         out = str(tmp_path / f'r{r}.json')

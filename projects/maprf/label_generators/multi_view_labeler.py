@@ -20,8 +20,8 @@ and its instance id, which the next round reads.
 Nothing the previous round had is lost where the predictions are silent
 or wrong:
 
-- an instance of the frame that no kept prediction explains keeps its
-  elements of the previous label set (``fallback='previous'``; ``'drop'``:
+- an element of the previous label set whose instance no kept
+  prediction explains is kept (``fallback='previous'``; ``'drop'``:
   none), and with ``fill_gaps`` the previous pieces of an explained one
   that lie away from its moved elements are added (a boundary ring seen
   in pieces, only some of them predicted; off by default: from GT
@@ -307,29 +307,34 @@ class MultiViewLabeler(BaseLabelGenerator):
         parts = [self._clipped(views.labels[rows[fit]][keep], lines[keep],
                                owners[keep]), previous[kept_before], gaps]
         own = views.instances[(views.slots[:, 0] >= 0).any(-1)]
-        missing = np.setdiff1d(own, explained)
         self.stats['frames'] += 1
         self.stats['moved'] += int(fit.sum())
         self.stats['instances'] += len(own)
         self.stats['cost_before'] += float(start.sum())
         self.stats['cost_after'] += float(costs.sum())
-        if self.fallback == 'previous' and len(missing):
-            backup = np.isin(previous.instances, missing)
+        if self.fallback == 'previous':  # what no moved element explains
+            backup = ~np.isin(previous.instances, explained)
             self.stats['fallback'] += len(np.unique(
                 previous.instances[backup]))
             parts.append(previous[backup])
         return MapElements.concatenate(parts, self.num_points)
 
     def _previous_of(self, token: str) -> MapElements:
-        """The frame's previous elements, with instance ids."""
+        """The frame's previous elements, with instance ids (a frame
+        without elements has none to record)."""
+        source = self.provenance.get('previous_labels',
+                                     'the previous label set')
         if token not in self.previous:
-            raise ValueError(f'{token}: not in the previous label set')
+            raise ValueError(f'not in {source}')
         previous = self.previous[token]
+        if not len(previous):
+            return MapElements.empty(self.num_points, previous.dims,
+                                     with_instances=True)
         if previous.instances is None:
             raise ValueError(
-                f'{token}: the previous label set records no instance ids '
-                '(made before they were recorded: make it again, e.g. '
-                'with tools/make_labels.py ipm)')
+                f'{source} records no instance ids (made before they were '
+                'recorded: make it again, e.g. with tools/make_labels.py '
+                'ipm)')
         return previous
 
     def label_scene(self, scene: SceneFrames) -> Dict[str, MapElements]:

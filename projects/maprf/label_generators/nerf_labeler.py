@@ -198,7 +198,8 @@ class NeRFLabeler(BaseLabelGenerator):
                 'ipm' fallback).
 
         Returns:
-            MapElements: (N, P, 3) ego frame, no scores.
+            MapElements: (N, P, 3) ego frame, no scores, the instance id
+            each element labels.
         """
         points, classes, instances, rays = self.frame_points(
             sample, conditions, matches)
@@ -221,14 +222,12 @@ class NeRFLabeler(BaseLabelGenerator):
             rows = np.flatnonzero(np.isin(matches.instances, empty))
             self.stats['fallback'] += len(rows)
             extra = conditions.elements[rows]
+            extra = [MapElements(extra.labels, extra.points,
+                                 instances=matches.instances[rows])]
         labels = (fit_instances(points, instances, classes, self.pc_range,
                                 self.num_points) if len(points) else
-                  MapElements.empty(self.num_points, 3))
-        if len(extra):
-            return MapElements(np.concatenate([labels.labels, extra.labels]),
-                               np.concatenate([labels.points,
-                                               extra.points]))
-        return labels
+                  MapElements.empty(self.num_points, 3, with_instances=True))
+        return MapElements.concatenate([labels, *extra], self.num_points)
 
     def _ipm_points(self, sample, scene):
         ground = -float(scene.data_meta.get('ego_height', 0.0))

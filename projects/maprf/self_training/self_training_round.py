@@ -110,6 +110,8 @@ class SelfTrainingRound:
         self.rank, self.world_size = rank, world_size
         self.governor = governor
         self.stages = StageFolder(out + '.round')
+        #: label file -> its elements by token, read once
+        self._previous = {}
         self.report = dict(round=round_index, stages={}, reused={})
         self.frames = self._dataset(pipeline=[], load_images=False,
                                     load_labels2d=True, test_mode=False)
@@ -227,15 +229,37 @@ class SelfTrainingRound:
 
     def _previous_elements(self, label_file: str) -> dict:
         """token -> MapElements of the previous label set (refused where
-        its provenance says it may not feed a round)."""
-        previous = load_map_json(label_file)
-        problem = weak_label_problem(previous.meta)
-        if problem:
-            raise ValueError(f'{label_file}: the previous round\'s label '
-                             f'set may not feed a round: {problem}')
-        num_points = self.frames.num_points
-        return {t: s.to_elements(num_points)
+        its provenance says it may not feed a round; read once)."""
+        if label_file not in self._previous:
+            previous = load_map_json(label_file)
+            problem = weak_label_problem(previous.meta)
+            if problem:
+                raise ValueError(f'{label_file}: the previous round\'s '
+                                 f'label set may not feed a round: {problem}')
+            num_points = self.frames.num_points
+            self._previous[label_file] = {
+                t: s.to_elements(num_points)
                 for t, s in previous.samples.items()}
+        return self._previous[label_file]
+
+    def _check_previous(self):
+        """Before the first stage: a labeler that reads the previous label
+        set's instance ids gets a set that has them."""
+        labeler_type = self._labeler_type()
+        if not labeler_type.needs_previous:
+            return
+        label_file = self._previous_file(labeler_type.__name__,
+                                         'labels from')
+        with weak_supervision(f'self-training round {self.round_index}'):
+            elements = self._previous_elements(label_file)
+        bare = next((t for t, e in elements.items()
+                     if len(e) and e.instances is None), None)
+        if bare is not None:
+            raise ValueError(
+                f'{label_file}: {labeler_type.__name__} reads the instance '
+                f'id of every element, and {bare!r} records none (a set '
+                'made before they were recorded: make it again, e.g. with '
+                'tools/make_labels.py ipm)')
 
     @_weak_stage
     def match(self, predict: dict) -> dict:
@@ -388,7 +412,8 @@ class SelfTrainingRound:
 
     def run(self) -> dict:
         """All stages, each reused where an earlier run made it with the
-        same settings.
+        same settings (a labeler that reads the previous label set's
+        instance ids is checked against it first).
 
         Returns:
             dict: ``round``; ``stages``: per stage run now its report
@@ -396,6 +421,7 @@ class SelfTrainingRound:
             made, the report it recorded then. Written to
             ``OUT.round/report.json`` too.
         """
+        self._check_previous()
         predict = self.predict()
         match = self.match(predict)
         if self._labeler_type().needs_nerf:

@@ -60,8 +60,12 @@ class MapJSONSample:
             self.scores = np.ones(len(self.labels))
         self.scores = np.asarray(self.scores, dtype=np.float64).reshape(-1)
         if self.instances is not None:
-            self.instances = np.asarray(self.instances,
-                                        dtype=np.int64).reshape(-1)
+            self.instances = np.array(self.instances,
+                                      dtype=np.int64).reshape(-1)
+            if len(self.instances) != len(self.labels):
+                raise ValueError(f'{self.token}: {len(self.instances)} '
+                                 f'instance ids for {len(self.labels)} '
+                                 'elements')
 
     def __len__(self) -> int:
         return len(self.labels)
