@@ -210,3 +210,17 @@ def test_bad_settings_and_missing_inputs_are_refused():
     bare = {t: MapElements(e.labels, e.points) for t, e in _ipm().items()}
     with pytest.raises(ValueError, match='s/0: .*records no instance ids'):
         _labels(_labeler(bare))
+
+
+def test_only_instances_the_previous_set_labels_are_labelled():
+    """A prediction of an instance the previous set has no element of in
+    the frame is left out, unless ``new_instances``."""
+    previous = _ipm()
+    previous['s/0'] = previous['s/0'][previous['s/0'].instances != 5]
+    labeler = _labeler(previous, compare_previous=False)
+    labels = _labels(labeler)['s/0']
+    assert labels.instances.tolist() == [6]
+    assert labeler.stats['unlabelled'] == 1 and labeler.stats['moved'] == 0
+    labels = _labels(_labeler(previous, compare_previous=False,
+                              new_instances=True))['s/0']
+    assert sorted(labels.instances.tolist()) == [5, 6]

@@ -17,6 +17,13 @@ plane a marking lies). The pseudo label is the moved element, clipped to
 the perception range, with its instance's class (the 2D labels' majority)
 and its instance id, which the next round reads.
 
+Only instances the previous label set labels in the frame are labelled
+(``new_instances=False``): on the default world's real round 1, 95 % of
+the moved predictions of other instances (seen only in the auxiliary
+frames, or too sparsely for the IPM labels) were more than a metre from
+any GT element of their class (docs/benchmarks.md, "Labels from the
+previous round's set").
+
 Nothing the previous round had is lost where the predictions are silent
 or wrong:
 
@@ -89,6 +96,8 @@ class MultiViewLabeler(BaseLabelGenerator):
         anchor_sigma (float): its robust scale, metres.
         max_cost (float, optional): moved elements costing more are
             replaced by their instance's fallback (None: all kept).
+        new_instances (bool): also label the instances the previous set
+            has no element of in the frame (their predictions moved).
         compare_previous (bool): an instance whose previous elements label
             it better than its moved elements (a lower mean support cost
             plus share of its own-view pixels left uncovered) keeps them.
@@ -121,6 +130,7 @@ class MultiViewLabeler(BaseLabelGenerator):
                  anchor_weight: float = 1.0,
                  anchor_sigma: float = 0.5,
                  max_cost: Optional[float] = None,
+                 new_instances: bool = False,
                  compare_previous: bool = True,
                  fill_gaps: Optional[float] = None,
                  fallback: str = 'previous',
@@ -151,6 +161,7 @@ class MultiViewLabeler(BaseLabelGenerator):
         self.anchor_weight = float(anchor_weight)
         self.anchor_sigma = float(anchor_sigma)
         self.max_cost = max_cost
+        self.new_instances = bool(new_instances)
         self.compare_previous = bool(compare_previous)
         self.fill_gaps = None if fill_gaps is None else float(fill_gaps)
         self.fallback = fallback
@@ -159,14 +170,15 @@ class MultiViewLabeler(BaseLabelGenerator):
         self.provenance = dict(provenance or {})
         #: counts over the frames labelled so far: kept predictions
         #: ``moved`` (and ``replaced`` by their fallback, over
-        #: ``max_cost``), instances whose previous elements were
+        #: ``max_cost``; ``unlabelled``: of instances the previous set
+        #: has no element of, left out), instances whose previous elements were
         #: ``previous_better``, previous pieces added in ``gaps``, frame
         #: ``instances`` and those labelled by the ``fallback``;
         #: ``cost_before`` and ``cost_after``: the moved elements' summed
         #: support costs
-        self.stats = dict(frames=0, moved=0, replaced=0, previous_better=0,
-                          gaps=0, instances=0, fallback=0, cost_before=0.0,
-                          cost_after=0.0)
+        self.stats = dict(frames=0, moved=0, replaced=0, unlabelled=0,
+                          previous_better=0, gaps=0, instances=0, fallback=0,
+                          cost_before=0.0, cost_after=0.0)
 
     def description(self) -> str:
         return 'multi-view pseudo labels'
@@ -180,6 +192,7 @@ class MultiViewLabeler(BaseLabelGenerator):
                     min_visible=self.min_visible,
                     anchor_weight=self.anchor_weight,
                     anchor_sigma=self.anchor_sigma, max_cost=self.max_cost,
+                    new_instances=self.new_instances,
                     compare_previous=self.compare_previous,
                     fill_gaps=self.fill_gaps, fallback=self.fallback,
                     pc_range=list(self.pc_range),
@@ -276,6 +289,10 @@ class MultiViewLabeler(BaseLabelGenerator):
         views = InstanceViews.from_samples(samples)
         rows = views.rows(matches.instances)
         fit = (rows >= 0) & (matches.instances != NO_INSTANCE)
+        if not self.new_instances:
+            new = fit & ~np.isin(matches.instances, previous.instances)
+            self.stats['unlabelled'] += int(new.sum())
+            fit &= ~new
         owners = matches.instances[fit]
         elements = torch.from_numpy(
             conditions.elements.points[fit].astype(np.float64))
