@@ -1,28 +1,15 @@
 # MapRF end to end at CPU size on the embedded synthetic world (the README's
 # main job): the tiny MapQR trained 8 epochs on elevation-IPM weak labels
-# (round 0), then 3 self-training rounds, each making pseudo labels with
-# the MC-NeRF (configs/_base_/self_training/mc_nerf_cpu.py: Map-to-Ray
-# Matching, +-2 s auxiliary rays) and fine-tuning the map model 2 epochs on
-# them with a fresh optimizer and schedule. No 3D GT is read in training.
+# (round 0), then 3 self-training rounds. Each round predicts the training
+# split, keeps the predictions the 2D labels' rays confirm (Map-to-Ray
+# Matching), moves each onto where its 2D instance's labels in the frame
+# and its auxiliary frames agree, anchored to the previous round's labels
+# (MultiViewLabeler: the multi-view CPU variant of the MC-NeRF's job,
+# configs/_base_/self_training/multi_view_cpu.py), keeps per instance the
+# better-supported of the new and the previous label, and fine-tunes the
+# map model 2 epochs on them. The paper's field instead:
+# configs/maprf/maprf_mc_nerf.py.
+# No 3D GT is read in training.
 # Report: work_dirs/maprf_synthetic/self_training/report.md, curves.png.
-_base_ = [
-    './mapqr/mapqr_tiny_synthetic_ipm.py',
-    './_base_/self_training/mc_nerf_cpu.py'
-]
-rounds = 3
-first_epochs = 8
-round_epochs = 2
-
-custom_hooks = [
-    dict(type='SelfTrainingHook', rounds=rounds, first_epochs=first_epochs,
-         round_epochs=round_epochs,
-         round_param_scheduler=[
-             dict(type='LinearLR', start_factor=1.0 / 3, by_epoch=False,
-                  begin=0, end=100),
-             dict(type='CosineAnnealingLR', by_epoch=True, begin=0,
-                  end=round_epochs, T_max=round_epochs, eta_min_ratio=1e-3,
-                  convert_to_iter_based=True)
-         ])
-]
-train_cfg = dict(max_epochs=first_epochs + rounds * round_epochs,
-                 val_interval=2)
+_base_ = ['./maprf/maprf_mc_nerf.py']
+self_training = dict(labeler=dict(_delete_=True, type='MultiViewLabeler'))

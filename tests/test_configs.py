@@ -210,6 +210,7 @@ def test_synthetic_splits():
 
 CONFIGS = osp.join(osp.dirname(__file__), '..', 'configs')
 MAPRF = sorted(glob.glob(osp.join(CONFIGS, 'maprf_*.py')) + glob.glob(
+    osp.join(CONFIGS, 'maprf', '*.py')) + glob.glob(
     osp.join(CONFIGS, 'maprf', 'ablations', '*.py')))
 
 
@@ -238,8 +239,8 @@ def test_maprf_configs_name_their_rounds(path):
 @pytest.mark.parametrize('path', sorted(glob.glob(
     osp.join(CONFIGS, 'maprf', 'ablations', '*.py'))), ids=osp.basename)
 def test_an_ablation_changes_one_field_of_its_base(path):
-    base = _flat(Config.fromfile(osp.join(CONFIGS, 'maprf_synthetic.py'))
-                 .self_training.to_dict())
+    base = _flat(Config.fromfile(osp.join(
+        CONFIGS, 'maprf', 'maprf_mc_nerf.py')).self_training.to_dict())
     ablation = _flat(Config.fromfile(path).self_training.to_dict())
     changed = {k for k in base.keys() | ablation.keys()
                if base.get(k) != ablation.get(k)}

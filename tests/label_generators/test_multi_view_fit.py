@@ -161,3 +161,31 @@ def test_coverage_is_the_share_of_the_instances_pixels_an_element_covers(
     assert all_views.coverage(away[None], 0) < 0.05
     behind = dense - [30.0, 0.0, 0.0]
     assert all_views.coverage(behind[None], 0) == 0.0
+
+
+def test_a_point_takes_the_least_error_over_the_cameras_of_a_view():
+    """Two cameras of one view see the instance (constant distance maps 3
+    and 1 label pixels, the second only over its left half); the other
+    view's camera does not see it: each point's error is the least over
+    the cameras that see it and the instance, inf where none does."""
+    height, width = 40, 60
+    maps = torch.full((2, height, width), 3.0)
+    maps[1] = np.inf
+    maps[1, :, :width // 2] = 1.0
+    cam2ref = torch.from_numpy(np.broadcast_to(CAM2EGO, (2, 2, 4, 4)).copy())
+    intrinsics = torch.tensor([[40.0, 0, width / 2], [0, 40.0, height / 2],
+                               [0, 0, 1]], dtype=torch.float64)
+    views = InstanceViews(
+        np.array([5]), np.array([0]), np.array([[[0, 1], [-1, -1]]]), maps,
+        cam2ref, intrinsics.expand(2, 2, 3, 3),
+        torch.tensor([float(width), float(height)],
+                     dtype=torch.float64).expand(2, 2, 2),
+        torch.full((2, 2), 40.0, dtype=torch.float64))
+    # ahead of the camera: image column > W/2 for y < 0 (to the right)
+    points = torch.tensor([[10.0, 1.0, 0.0], [10.0, -1.0, 0.0],
+                           [-10.0, 0.0, 0.0]], dtype=torch.float64)
+    errors = views.errors(points, 0)
+    assert errors.shape == (2, 3)
+    np.testing.assert_allclose(errors[0, :2].numpy(), [1 / 40, 3 / 40],
+                               rtol=1e-6)
+    assert torch.isinf(errors[0, 2]) and torch.isinf(errors[1]).all()

@@ -38,11 +38,12 @@ def _round_config(path, root, **options):
 def test_every_long_stage_steps_the_governor(repo_root, round_inputs,
                                              tmp_path):
     root, checkpoint = round_inputs
-    cfg = _round_config(f'{repo_root}/configs/maprf_synthetic.py', root, **{
-        'self_training.rays.labelled': 64,
-        'self_training.rays.background': 64,
-        'self_training.nerf_train.batch_frames': 4,
-        'self_training.labeler.max_rays': 128})
+    cfg = _round_config(
+        f'{repo_root}/configs/maprf/maprf_mc_nerf.py', root, **{
+            'self_training.rays.labelled': 64,
+            'self_training.rays.background': 64,
+            'self_training.nerf_train.batch_frames': 4,
+            'self_training.labeler.max_rays': 128})
     governor = CountingGovernor()
     report = SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
                                progress=False, governor=governor).run()
@@ -123,7 +124,7 @@ def test_a_multi_view_round_labels_from_the_previous_round(
     from projects.maprf.structures import load_map_json
     from projects.maprf.utils import file_digest
     root, checkpoint = round_inputs
-    cfg = _round_config(f'{repo_root}/configs/maprf/maprf_multi_view.py',
+    cfg = _round_config(f'{repo_root}/configs/maprf_synthetic.py',
                         root)
     with pytest.raises(ValueError, match='MultiViewLabeler labels from the '
                        'previous round\'s label set'):

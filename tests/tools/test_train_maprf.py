@@ -1,10 +1,12 @@
-"""tools/train.py configs/maprf_synthetic.py: the whole self-training loop
-(SelfTrainingHook) on a small world with every GT file moved away and the
-GT firewall in place; its report; runs killed inside the prediction,
-NeRF-training and labelling stages that, resumed, end with the same label
-set as the uninterrupted run; and the loop under tools/dist_train.sh with
-2 CPU processes, whose round gives the label set one process makes from
-the same round-0 model."""
+"""tools/train.py on the whole self-training loop (SelfTrainingHook) with
+the MC-NeRF (configs/maprf/maprf_mc_nerf.py) on a small world with every
+GT file moved away and the GT firewall in place; its report; runs killed
+inside the prediction, NeRF-training and labelling stages that, resumed,
+end with the same label set as the uninterrupted run; the loop under
+tools/dist_train.sh with 2 CPU processes, whose round gives the label set
+one process makes from the same round-0 model; and the README's main job
+(configs/maprf_synthetic.py, the multi-view labeler) behind the same
+firewall."""
 import json
 import os
 import os.path as osp
@@ -19,7 +21,8 @@ import pytest
 from projects.maprf.structures import load_map_json
 
 HERE = osp.dirname(osp.abspath(__file__))
-CONFIG = 'configs/maprf_synthetic.py'
+CONFIG = 'configs/maprf/maprf_mc_nerf.py'
+MAIN_JOB = 'configs/maprf_synthetic.py'
 WORLD = dict(terrain='hilly', rig='nuscenes', image_scale=0.03, frames=20,
              fps=10.0)
 
@@ -128,6 +131,36 @@ def test_the_loop_and_its_report(loop):
     assert "round 1's labels of" in out
 
 
+def test_the_main_job_behind_the_firewall(repo_root, loop, tmp_path):
+    """The README's main job: round 0 on the IPM labels, then a round whose
+    labels are the multi-view labeler's, from the IPM labels' instances,
+    with no field trained and no GT read."""
+    root, _, _ = loop
+    work = str(tmp_path / 'work')
+    log = str(tmp_path / 'firewall.log')
+    options = [o for o in _options(root)
+               if not o.startswith('self_training.labeler.')]
+    proc = subprocess.run(
+        [sys.executable, 'tools/train.py', MAIN_JOB, '--work-dir', work,
+         '--cfg-options', *options], cwd=repo_root,
+        env=dict(os.environ, OMP_NUM_THREADS='1', **_firewall(root, log)),
+        capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
+    assert not osp.exists(log)
+    with open(osp.join(work, 'self_training', 'report.json')) as f:
+        rounds = json.load(f)['rounds']
+    assert [r['round'] for r in rounds] == [0, 1]
+    assert {'predict', 'match', 'label'} <= set(rounds[1]['seconds'])
+    assert not {'rays', 'nerf'} & set(rounds[1]['seconds'])
+    labels = load_map_json(osp.join(work, rounds[1]['label_set']))
+    assert labels.meta['label_set'] == 'multi_view'
+    assert labels.meta['generator']['previous_labels'] == osp.join(
+        root, 'labels', 'ipm.json')
+    assert len(labels.samples) == 40
+    assert all(s.instances is not None for s in labels.samples.values()
+               if len(s.labels))
+
+
 @pytest.mark.parametrize('stage', ['predict', 'nerf', 'label'])
 def test_killed_in_a_stage_and_resumed(repo_root, loop, tmp_path, stage):
     root, uninterrupted, _ = loop
@@ -210,7 +243,7 @@ def test_two_processes(repo_root, loop, tmp_path):
      '--cfg-options'),
     # the multi-view labeler with its previous (IPM) labels as anchors,
     # compare and fallback
-    ('configs/maprf/maprf_multi_view.py', 'self_training.labeler.',
+    (MAIN_JOB, 'self_training.labeler.',
      '--previous-labels', 'IPM', '--cfg-options')],
     ids=['hierarchical-ipm-fallback', 'prediction-labels', 'multi-view'])
 def test_other_rounds_behind_the_firewall(repo_root, loop, tmp_path,

@@ -1,3 +1,3 @@
 # Table IV: no auxiliary frames (only the frame's own rays) instead of +-2 s.
-_base_ = ['../../maprf_synthetic.py']
+_base_ = ['../maprf_mc_nerf.py']
 self_training = dict(rays=dict(aux_offsets=[]))

@@ -177,19 +177,25 @@ class InstanceViews:
         flat = points.reshape(-1, 3)
         views = self.slots.shape[1]
         out = torch.full((views, len(flat)), np.inf)
-        for v, c in zip(*np.nonzero(self.slots[row] >= 0)):
-            uv, depth = project_points(flat, self.intrinsics[v, c],
-                                       self.cam2ref[v, c])
-            col = uv[:, 0].round()
-            line = uv[:, 1].round()
-            width, height = self.sizes[v, c].tolist()
-            inside = ((depth > 0.1) & (depth <= max_range) & (col >= 0)
-                      & (col < width) & (line >= 0) & (line < height))
-            value = torch.full((len(flat), ), np.inf)
-            value[inside] = self.maps[self.slots[row, v, c]][
-                line[inside].long(), col[inside].long()] / float(
-                    self.focal[v, c])
-            out[v] = torch.minimum(out[v], value)
+        seen_in, cams = np.nonzero(self.slots[row] >= 0)  # (J,) each
+        if not len(seen_in):
+            return out.reshape((views, ) + shape)
+        # every camera that sees the instance at once: (J, Q)
+        uv, depth = project_points(flat[None], self.intrinsics[seen_in, cams],
+                                   self.cam2ref[seen_in, cams])
+        col, line = uv[..., 0].round(), uv[..., 1].round()
+        size = self.sizes[seen_in, cams]  # (J, 2) width, height
+        inside = ((depth > 0.1) & (depth <= max_range) & (col >= 0)
+                  & (col < size[:, :1]) & (line >= 0)
+                  & (line < size[:, 1:]))
+        height, width = self.maps.shape[1:]
+        slots = torch.from_numpy(self.slots[row, seen_in, cams])
+        pixel = torch.where(inside, line * width + col, 0).long()
+        value = self.maps.reshape(len(self.maps), -1)[slots[:, None], pixel]
+        value = torch.where(inside, value / self.focal[seen_in, cams].float()[
+            :, None], np.inf)
+        for v in np.unique(seen_in):
+            out[v] = value[torch.from_numpy(seen_in == v)].amin(0)
         return out.reshape((views, ) + shape)
 
     def coverage(self, points: np.ndarray, row: int, view: int = 0,
