@@ -246,3 +246,17 @@ def test_an_ablation_changes_one_field_of_its_base(path):
                if base.get(k) != ablation.get(k)}
     sections = {k.split('.')[0] for k in changed}
     assert len(sections) == 1, changed  # one component, whole or a field
+
+
+def test_the_main_job_is_the_mc_nerf_loop_with_the_multi_view_labeler():
+    """configs/maprf_synthetic.py changes only the labeler of the loop it
+    is based on: the same data, model, schedule, rounds and matcher."""
+    main = _flat(Config.fromfile(osp.join(CONFIGS, 'maprf_synthetic.py'))
+                 .to_dict())
+    nerf = _flat(Config.fromfile(osp.join(
+        CONFIGS, 'maprf', 'maprf_mc_nerf.py')).to_dict())
+    changed = {k for k in main.keys() | nerf.keys()
+               if main.get(k) != nerf.get(k)}
+    assert changed and all(k.startswith('self_training.labeler.')
+                           for k in changed), changed
+    assert main['self_training.labeler.type'] == 'MultiViewLabeler'

@@ -16,12 +16,14 @@
         [--stage train|nerf] [--no-governor]
     python tools/benchmark.py nerf [--self-training FILE] [--frames 20]
         [--seed 0]
+    python tools/benchmark.py round [--frames 40] [--seed 0]
 
 Each benchmark lives in its own module of ``tools/benchmarks/``, whose
 docstring says what it times and what its figures mean: ``eval``
 (``chamfer_eval.py``), ``render`` and ``world`` (``synthetic_world.py``),
 ``ipm`` (``ipm_labels.py``), ``infer``, ``train`` and ``profile``
-(``map_model.py``), ``busy`` (``busy.py``) and ``nerf`` (``mc_nerf.py``).
+(``map_model.py``), ``busy`` (``busy.py``), ``nerf`` (``mc_nerf.py``) and
+``round`` (``multi_view_round.py``).
 Commands and measured figures: docs/benchmarks.md.
 """
 import argparse
@@ -44,7 +46,8 @@ def main():
     parser.add_argument('benchmark', choices=sorted(BENCHMARKS))
     parser.add_argument('--frames', type=int, help='frames (scenes for '
                         'world); default: eval 6000, render 100, world 30, '
-                        'ipm 40, infer 20, train and busy 40')
+                        'ipm 40, infer 20, train and busy 40, nerf 20, '
+                        'round 40')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--label-scale', type=float,
                         help="render: 2D label size relative to the images "
@@ -73,7 +76,7 @@ def main():
         args.frames = dict(eval=6000, render=100, world=30, ipm=40,
                            infer=20, train=40, profile=40,
                            busy=20 if args.stage == 'nerf' else 40,
-                           nerf=20)[args.benchmark]
+                           nerf=20, round=40)[args.benchmark]
     figures = BENCHMARKS[args.benchmark](args)
     figures.update(
         cpu_count=os.cpu_count(), machine=platform.machine(),

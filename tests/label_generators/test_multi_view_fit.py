@@ -164,28 +164,39 @@ def test_coverage_is_the_share_of_the_instances_pixels_an_element_covers(
 
 
 def test_a_point_takes_the_least_error_over_the_cameras_of_a_view():
-    """Two cameras of one view see the instance (constant distance maps 3
-    and 1 label pixels, the second only over its left half); the other
-    view's camera does not see it: each point's error is the least over
-    the cameras that see it and the instance, inf where none does."""
-    height, width = 40, 60
-    maps = torch.full((2, height, width), 3.0)
-    maps[1] = np.inf
-    maps[1, :, :width // 2] = 1.0
-    cam2ref = torch.from_numpy(np.broadcast_to(CAM2EGO, (2, 2, 4, 4)).copy())
-    intrinsics = torch.tensor([[40.0, 0, width / 2], [0, 40.0, height / 2],
-                               [0, 0, 1]], dtype=torch.float64)
+    """Two views. In the first, two cameras see the instance: a 60 x 40
+    one (focal 40, distance map 3 everywhere) and a narrower-imaged,
+    wider-angled 30 x 20 one (focal 10, its map padded to 60 x 40 with
+    inf, a distance of row + col / 100 at each pixel); in the second, one
+    60 x 40 camera (map 2) does and the other does not. Each point's error
+    is the least, over the cameras of a view that see it, of its pixel's
+    distance over that camera's focal length, inf where none does."""
+    maps = torch.full((3, 40, 60), np.inf)
+    maps[0] = 3.0
+    rows, cols = torch.meshgrid(torch.arange(20.0), torch.arange(30.0),
+                                indexing='ij')
+    maps[1, :20, :30] = rows + cols / 100
+    maps[2] = 2.0
+
+    def camera(focal, width, height):
+        return [[focal, 0, width / 2], [0, focal, height / 2], [0, 0, 1]]
+
+    wide, narrow = camera(40.0, 60, 40), camera(10.0, 30, 20)
     views = InstanceViews(
-        np.array([5]), np.array([0]), np.array([[[0, 1], [-1, -1]]]), maps,
-        cam2ref, intrinsics.expand(2, 2, 3, 3),
-        torch.tensor([float(width), float(height)],
-                     dtype=torch.float64).expand(2, 2, 2),
-        torch.full((2, 2), 40.0, dtype=torch.float64))
-    # ahead of the camera: image column > W/2 for y < 0 (to the right)
-    points = torch.tensor([[10.0, 1.0, 0.0], [10.0, -1.0, 0.0],
-                           [-10.0, 0.0, 0.0]], dtype=torch.float64)
+        np.array([5]), np.array([0]), np.array([[[0, 1], [2, -1]]]), maps,
+        torch.from_numpy(np.broadcast_to(CAM2EGO, (2, 2, 4, 4)).copy()),
+        torch.tensor([[wide, narrow], [wide, wide]], dtype=torch.float64),
+        torch.tensor([[[60, 40], [30, 20]], [[60, 40], [60, 40]]],
+                     dtype=torch.float64),
+        torch.tensor([[40.0, 10.0], [40.0, 40.0]], dtype=torch.float64))
+    # ahead of the cameras: pixel (30, 20) of the wide ones, (15, 10) of
+    # the narrow one; 45 degrees to the right: only the narrow one sees it,
+    # at pixel (25, 10); behind: none
+    points = torch.from_numpy(CENTRE + np.array(
+        [[10.0, 0.0, 0.0], [10.0, -10.0, 0.0], [-10.0, 0.0, 0.0]]))
     errors = views.errors(points, 0)
     assert errors.shape == (2, 3)
-    np.testing.assert_allclose(errors[0, :2].numpy(), [1 / 40, 3 / 40],
+    np.testing.assert_allclose(errors[0, :2].numpy(), [3 / 40, 10.25 / 10],
                                rtol=1e-6)
-    assert torch.isinf(errors[0, 2]) and torch.isinf(errors[1]).all()
+    assert errors[1, 0] == pytest.approx(2 / 40)
+    assert torch.isinf(errors[0, 2]) and torch.isinf(errors[1, 1:]).all()

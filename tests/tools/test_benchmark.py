@@ -229,3 +229,15 @@ def test_world_benchmark(repo_root):
     assert figures['departure_p90_m'] <= figures['departure_max_m']
     assert 0 <= figures['side_gap_median_m'] <= figures['side_gap_max_m']
     assert figures['ego_slope_max'] >= 0 and figures['ego_roll_max'] >= 0
+
+
+def test_round_benchmark(repo_root):
+    """The match and label stages of a multi-view round: per-frame counts
+    that agree with each other (every moved condition was kept) and
+    labels in every frame's set, and a time for each stage."""
+    figures = _figures(repo_root, 'round', '--frames', '20')
+    assert figures['benchmark'] == 'round' and figures['frames'] == 20
+    assert 0 < figures['moved_per_frame'] <= figures['kept_per_frame']
+    assert figures['elements_per_frame'] > 0
+    for key in ('match_seconds_per_frame', 'label_seconds_per_frame'):
+        assert 0 < figures[key] < math.inf, key

@@ -146,7 +146,8 @@ def test_the_main_job_behind_the_firewall(repo_root, loop, tmp_path):
         env=dict(os.environ, OMP_NUM_THREADS='1', **_firewall(root, log)),
         capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
-    assert not osp.exists(log)
+    assert not osp.exists(log)  # nothing asked for the GT
+    assert osp.isfile(log + '.installed')
     with open(osp.join(work, 'self_training', 'report.json')) as f:
         rounds = json.load(f)['rounds']
     assert [r['round'] for r in rounds] == [0, 1]

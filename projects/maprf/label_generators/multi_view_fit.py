@@ -177,10 +177,11 @@ class InstanceViews:
         flat = points.reshape(-1, 3)
         views = self.slots.shape[1]
         out = torch.full((views, len(flat)), np.inf)
-        seen_in, cams = np.nonzero(self.slots[row] >= 0)  # (J,) each
+        # the J (view, camera) pairs that see the instance
+        seen_in, cams = np.nonzero(self.slots[row] >= 0)
         if not len(seen_in):
             return out.reshape((views, ) + shape)
-        # every camera that sees the instance at once: (J, Q)
+        # all of them at once: (J, Q) for the Q points
         uv, depth = project_points(flat[None], self.intrinsics[seen_in, cams],
                                    self.cam2ref[seen_in, cams])
         col, line = uv[..., 0].round(), uv[..., 1].round()

@@ -70,8 +70,9 @@ class RayGroups:
 
 def _half_ray_l1(points: np.ndarray, origins: np.ndarray,
                  directions: np.ndarray) -> np.ndarray:
-    """(..., 3) points, ray origins and the rays' unit directions
-    (broadcast) -> (...) L1 distances to the half-rays.
+    """(..., 3) points and ray origins (metres, one frame) and the rays'
+    unit directions, broadcast -> (...) L1 distances to the half-rays,
+    metres.
 
     Computed component by component into preallocated arrays: numpy's
     reductions over a last axis of 3 and its (..., 3) temporaries were
