@@ -4,7 +4,7 @@
         [--mode flat|elevation] [--surface trajectory|plane]
         [--ground-height H] [--labels2d DIR]
         [--labels2d-noise KEY=VALUE ...] [--options KEY=VALUE ...]
-        --out LABELS.json
+        [--workers N] --out LABELS.json
     python tools/make_labels.py nerf --config MAP_CONFIG
         --checkpoint MAP_CKPT --out LABELS.json [--matcher NAME]
         [--previous-labels LABELS0.json] [--aux-offsets -2 2]
@@ -16,7 +16,8 @@ Sec. III-A). Only the 2D labels, calibration and poses are read: the GT
 files of the data root are not needed. ``--options`` sets any other
 IPMLabeler argument (e.g. ``prior_weight=0.2 accumulate=True``);
 ``--labels2d-noise`` makes the 2D labels noisy on load (``jitter=1.5
-drop=0.1 flip=0.05 split=0.1 seed=0``, docs/data.md). The file
+drop=0.1 flip=0.05 split=0.1 seed=0``, docs/data.md); ``--workers``
+processes share the scenes (default: one per core). The file
 is written atomically; ``meta`` records the generator's settings, the data
 root and split and the data root's own provenance. Finished scenes are
 kept in ``LABELS.json.partial/`` until the end, so an interrupted run
@@ -39,7 +40,10 @@ applies last. Each stage's output is kept in ``LABELS.json.round/`` and
 reused by a run with the same settings; the 3D GT is never read. Started
 as several processes at once (``RANK`` / ``WORLD_SIZE``, e.g. by torchrun,
 or Slurm's variables), rank 0 runs the first stages and every process
-labels its share of the scenes. See docs/self_training.md.
+labels its share of the scenes; a single process shares the match and
+label stages with the config's ``scene_workers`` forked processes (one
+per core by default; ``--cfg-options scene_workers=1`` keeps them in
+it). See docs/self_training.md.
 """
 import argparse
 import glob
@@ -55,7 +59,8 @@ from projects.maprf.datasets import BaseMapDataset
 from projects.maprf.label_generators import write_label_set
 from projects.maprf.registry import LABEL_GENERATORS
 from projects.maprf.self_training import SelfTrainingRound, with_self_training
-from projects.maprf.utils import ThreadGovernor, process_rank
+from projects.maprf.utils import (ThreadGovernor, process_rank,
+                                  scene_workers)
 
 SELF_TRAINING = osp.normpath(osp.join(
     osp.dirname(osp.abspath(__file__)), '..', 'configs', '_base_',
@@ -85,6 +90,9 @@ def parse_args(argv=None):
                      '(jitter, drop, flip, split, seed)')
     ipm.add_argument('--options', nargs='+', action=DictAction, default={},
                      help='other IPMLabeler arguments, KEY=VALUE')
+    ipm.add_argument('--workers', type=int,
+                     help='processes that share the scenes (default: one '
+                     'per core, at most 8)')
     ipm.add_argument('--out', required=True, help='the label set to write')
     ipm.add_argument('--quiet', action='store_true', help='no progress bar')
     nerf = sub.add_parser('nerf', help='NeRF pseudo labels: one '
@@ -170,7 +178,8 @@ def main(argv=None):
     try:
         stats = write_label_set(labeler, dataset, args.out, args.split,
                                 progress=not args.quiet,
-                                governor=ThreadGovernor())
+                                governor=ThreadGovernor(),
+                                workers=scene_workers(args.workers))
     except (ValueError, FileNotFoundError) as e:
         sys.exit(f'error: {e}')
     seconds, fresh = stats['seconds'], stats['fresh']

@@ -18,6 +18,11 @@ env_cfg = dict(
     # NCCL on GPU; projects.maprf.compat switches to gloo without CUDA.
     dist_cfg=dict(backend='nccl'))
 
+# processes that share a one-process run's per-scene CPU work (the
+# synthetic world, the label set, a self-training round's match and label
+# stages): None, one per core (at most 8); 1 keeps it in the main process
+scene_workers = None
+
 log_processor = dict(type='LogProcessor', window_size=20, by_epoch=True)
 log_level = 'INFO'
 load_from = None

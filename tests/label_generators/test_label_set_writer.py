@@ -1,6 +1,7 @@
 """LabelSetWriter and write_label_set: atomic, resumable, provenance,
 injective scene files, recovery from a crash while opening, and ranks
 that share the scenes."""
+import json
 import os
 import os.path as osp
 import threading
@@ -119,3 +120,33 @@ def test_no_label_set_is_written_into_a_gt_folder(tmp_path):
         with pytest.raises(ValueError, match='gt/ folder'):
             LabelSetWriter(str(out), dict(label_set='x'))
     assert not (tmp_path / 'gt').exists()
+
+
+class _CountingWithStats(CountingGenerator):
+    """Counts its frames in ``stats``, as the round's labelers do."""
+
+    def __init__(self):
+        super().__init__()
+        self.stats = dict(frames=0, scenes=0)
+
+    def label_scene(self, scene):
+        self.stats['frames'] += len(scene)
+        self.stats['scenes'] += 1
+        return super().label_scene(scene)
+
+
+def test_forked_workers_write_what_one_process_writes(tmp_path):
+    frames = Frames(str(tmp_path), scenes=5)
+    alone, shared = str(tmp_path / 'alone.json'), str(tmp_path / 'w.json')
+    write_label_set(_CountingWithStats(), frames, alone, 'train',
+                    progress=False)
+    generator = _CountingWithStats()
+    stats = write_label_set(generator, frames, shared, 'train',
+                            progress=False, workers=3)
+    assert stats['fresh'] == 20 and stats['frames'] == 20
+    with open(alone) as a, open(shared) as b:
+        assert json.load(a)['samples'] == json.load(b)['samples']
+    # this process labelled scenes 0 and 3; the workers' counts are added
+    assert sorted(generator.labelled) == ['scene0', 'scene3']
+    assert generator.stats == dict(frames=20, scenes=5)
+    assert not osp.exists(shared + '.partial')

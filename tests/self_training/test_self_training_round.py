@@ -43,7 +43,9 @@ def test_every_long_stage_steps_the_governor(repo_root, round_inputs,
             'self_training.rays.labelled': 64,
             'self_training.rays.background': 64,
             'self_training.nerf_train.batch_frames': 4,
-            'self_training.labeler.max_rays': 128})
+            'self_training.labeler.max_rays': 128,
+            # forked scene workers run with fixed threads instead
+            'scene_workers': 1})
     governor = CountingGovernor()
     report = SelfTrainingRound(cfg, checkpoint, str(tmp_path / 'r1.json'),
                                progress=False, governor=governor).run()

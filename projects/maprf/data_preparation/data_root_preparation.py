@@ -9,7 +9,7 @@ from typing import List
 from mmengine.logging import print_log
 
 from ..datasets import SyntheticMapDataset
-from ..utils import process_rank
+from ..utils import process_rank, scene_workers
 from .converters import check_settings
 from .synthetic import WorldSettings, create_synthetic, synthetic_meta
 
@@ -18,13 +18,14 @@ __all__ = ['prepare_data_roots', 'prepare_synthetic']
 _LOADERS = ('train_dataloader', 'val_dataloader', 'test_dataloader')
 
 
-def prepare_synthetic(dataset_cfg) -> bool:
+def prepare_synthetic(dataset_cfg, workers: int = 1) -> bool:
     """Makes (or finishes) the synthetic world of one dataset config.
 
     Args:
         dataset_cfg (dict): a ``SyntheticMapDataset`` config: ``data_root``,
             ``world`` (:class:`WorldSettings` fields), ``scenes`` and
             ``seed``.
+        workers (int): processes of a single process's generation.
 
     Returns:
         bool: whether anything was generated now.
@@ -45,10 +46,10 @@ def prepare_synthetic(dataset_cfg) -> bool:
     # at a barrier while others generate
     rank, world_size = process_rank()
     print_log(f'Generating the synthetic world in {root} (first use, '
-              f'process {rank} of {world_size}): {scenes}',
-              logger='current')
+              f'process {rank} of {world_size}, {workers} worker(s)): '
+              f'{scenes}', logger='current')
     create_synthetic(root, settings, scenes, seed, progress=rank == 0,
-                     rank=rank, world_size=world_size)
+                     rank=rank, world_size=world_size, workers=workers)
     return True
 
 
@@ -57,11 +58,13 @@ def prepare_data_roots(cfg) -> List[str]:
     can make (the synthetic world), once per root.
 
     Args:
-        cfg (Config): a training or test config.
+        cfg (Config): a training or test config (its ``scene_workers``
+            share a single process's generation, :func:`scene_workers`).
 
     Returns:
         list[str]: the roots generated now.
     """
+    workers = scene_workers(cfg.get('scene_workers'))
     made, seen = [], set()
     for key in _LOADERS:
         loader = cfg.get(key)
@@ -72,6 +75,6 @@ def prepare_data_roots(cfg) -> List[str]:
         if root in seen:
             continue
         seen.add(root)
-        if prepare_synthetic(dataset):
+        if prepare_synthetic(dataset, workers):
             made.append(root)
     return made

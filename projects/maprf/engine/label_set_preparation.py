@@ -10,7 +10,8 @@ A config says how to make the training dataset's ``label_file``::
 
 ``tools/train.py`` calls :func:`prepare_label_set` before it builds the
 Runner: if the file is missing, the generator labels the training split's
-2D labels (the processes of a distributed run share the scenes; see
+2D labels (the processes of a distributed run share the scenes, and a
+single process shares them with ``scene_workers`` forked ones; see
 :func:`projects.maprf.label_generators.write_label_set`); if it exists, it
 must record this generator and its settings (else an error naming the
 difference, or a new set where ``on_mismatch='regenerate'``). The training
@@ -25,7 +26,7 @@ from mmengine.logging import print_log
 from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS
 from ..structures import load_map_json, provenance_mismatches
-from ..utils import ThreadGovernor, process_rank
+from ..utils import ThreadGovernor, process_rank, scene_workers
 
 __all__ = ['prepare_label_set']
 
@@ -84,8 +85,10 @@ def prepare_label_set(cfg: Config) -> None:
              pipeline=[], load_images=False, load_labels2d=True,
              test_mode=False))
     rank, world_size = process_rank()
+    workers = scene_workers(cfg.get('scene_workers'))
     print_log(f'Making the label set {out} with {spec["generator"]} '
-              f'(first use; {world_size} process(es))', logger='current')
+              f'(first use; {max(world_size, workers)} process(es))',
+              logger='current')
     write_label_set(generator, frames, out, frames.split,
                     progress=rank == 0, rank=rank, world_size=world_size,
-                    governor=ThreadGovernor())
+                    governor=ThreadGovernor(), workers=workers)

@@ -15,7 +15,7 @@ from ..structures import (MapElements, MapJSONSample, data_identity,
                           dump_map_json, is_gt_path, load_map_json,
                           provenance_mismatches)
 from ..utils import (ThreadGovernor, dump_json_atomic, governed, read_json,
-                     wait_until)
+                     run_shares, wait_until)
 
 __all__ = ['LabelSetWriter', 'label_set_provenance', 'write_label_set']
 
@@ -163,11 +163,17 @@ def _written(out: str, provenance: dict) -> bool:
             not provenance_mismatches(load_map_json(out).meta, provenance))
 
 
+def _stats_since(stats: dict, before: dict) -> dict:
+    """A generator's counts (``stats``) less those it had before."""
+    return {k: v - before.get(k, 0) for k, v in stats.items()}
+
+
 def write_label_set(generator, dataset, out: str, split: str,
                     progress: bool = True, rank: int = 0,
                     world_size: int = 1, extra: Optional[dict] = None,
                     poll_seconds: float = 2.0,
-                    governor: Optional[ThreadGovernor] = None) -> dict:
+                    governor: Optional[ThreadGovernor] = None,
+                    workers: int = 1) -> dict:
     """Labels every frame of a dataset split with a generator and writes
     the label set (see :class:`LabelSetWriter`; resumable, atomic).
 
@@ -175,23 +181,29 @@ def write_label_set(generator, dataset, out: str, split: str,
     system, before or without a process group) each rank labels its share
     of the scenes; rank 0 then waits for the others' scenes and writes the
     file, and the other ranks wait for the file. Nobody waits at a barrier.
+    A single process (``world_size`` 1) with ``workers > 1`` shares the
+    scenes with forked workers the same way (:func:`run_shares`) and adds
+    their counts to the generator's ``stats``.
 
     Args:
         generator (BaseLabelGenerator): the generator.
         dataset: the frames (with 2D labels; see :class:`SceneFrames`).
         out (str): the label set to write.
         split (str): the split's name, for provenance.
-        progress (bool): show a progress bar.
+        progress (bool): show a progress bar (of this process's share).
         rank (int): this process's rank.
         world_size (int): the number of processes.
         extra (dict, optional): further provenance (e.g. ``round``).
         poll_seconds (float): how often waiting ranks look, seconds.
-        governor (ThreadGovernor, optional): stepped before each scene.
+        governor (ThreadGovernor, optional): stepped before each scene
+            (without workers).
+        workers (int): processes of a single process's labelling
+            (:func:`scene_workers`); ignored where ``world_size > 1``.
 
     Returns:
         dict: ``frames``, ``elements``, ``fresh`` (frames labelled by this
-        process), ``resumed_scenes`` (finished before this run) and
-        ``seconds`` (this process's labelling).
+        process and its workers), ``resumed_scenes`` (finished before this
+        run) and ``seconds`` (this process's labelling, wall clock).
 
     Raises:
         ValueError: an unfinished run with other settings, or bad input
@@ -205,14 +217,29 @@ def write_label_set(generator, dataset, out: str, split: str,
     writer = LabelSetWriter(out, provenance)
     done = writer.done
     scenes = list(dict.fromkeys(info['scene'] for info in dataset.data_list))
-    mine = [s for i, s in enumerate(scenes)
-            if i % world_size == rank and s not in done]
-    fresh = 0
+    before = dict(getattr(generator, 'stats', {}))
+
+    def share(k: int, shares: int) -> tuple:
+        """Labels share ``k`` of ``shares``: its frames and counts."""
+        mine = [s for i, s in enumerate(scenes)
+                if i % shares == k and s not in done]
+        fresh = 0
+        for scene, labels in governed(generator.label_scenes(
+                dataset, skip=done, only=mine, progress=progress and k == 0),
+                governor if shares == world_size else None):
+            writer.add(scene, labels)
+            fresh += len(labels)
+        return fresh, _stats_since(getattr(generator, 'stats', {}), before)
+
     start = time.perf_counter()
-    for scene, labels in governed(generator.label_scenes(
-            dataset, skip=done, only=mine, progress=progress), governor):
-        writer.add(scene, labels)
-        fresh += len(labels)
+    if world_size > 1:
+        fresh = share(rank, world_size)[0]
+    else:
+        results = run_shares(share, workers)
+        fresh = sum(r[0] for r in results)
+        for _, counts in results[1:]:  # the forked workers' counts
+            for key, value in counts.items():
+                generator.stats[key] = generator.stats.get(key, 0) + value
     seconds = time.perf_counter() - start
     if rank != 0:
         wait_until(lambda: _written(out, writer.provenance),

@@ -13,9 +13,11 @@ every stage whose settings are unchanged. The processes of a distributed
 run share a round without a barrier: every rank predicts and labels its
 share of the scenes (rank 0 gathers them; :func:`write_label_set`), rank 0
 matches, draws the rays and trains the MC-NeRF while the others poll for
-the stage records. No stage reads a 3D map (each runs in the
-weak-supervision scope, where a GT read raises): the map
-model sees images, the matcher and the field 2D labels, calibration and
+the stage records. A single process shares its match and label stages
+by scene with the config's ``scene_workers`` forked processes
+(:func:`scene_workers`: by default one per core). No stage reads a 3D
+map (each runs in the weak-supervision scope, where a GT read raises):
+the map model sees images, the matcher and the field 2D labels, calibration and
 poses (and the previous round's label set, given as an argument, for
 the hierarchical matcher).
 """
@@ -36,8 +38,8 @@ from ..label_generators import write_label_set
 from ..registry import DATASETS, LABEL_GENERATORS, MATCHERS, MODELS
 from ..structures import (data_identity, dump_predictions, features_file,
                           load_map_json, load_predictions, weak_label_problem)
-from ..utils import (ThreadGovernor, dump_json_atomic, file_digest, wait_until,
-                     weak_supervision)
+from ..utils import (ThreadGovernor, dump_json_atomic, file_digest,
+                     scene_workers, wait_until, weak_supervision)
 from .round_outputs import load_round
 from .settings import SelfTrainingSettings, plain_section
 from .stages import (StageFolder, dump_matches, dump_ray_pools, load_matches,
@@ -108,6 +110,9 @@ class SelfTrainingRound:
         self.device = device
         self.progress = progress and rank == 0
         self.rank, self.world_size = rank, world_size
+        #: the processes of the match and label stages (one process's)
+        self.workers = scene_workers(cfg.get('scene_workers')) \
+            if world_size == 1 else 1
         self.governor = governor
         self.stages = StageFolder(out + '.round')
         #: label file -> its elements by token, read once
@@ -282,7 +287,7 @@ class SelfTrainingRound:
             matches = match_split(
                 matcher, self.frames,
                 load_predictions(self.stages.path('predictions.json')),
-                labels, self.progress, self.settings.rays)
+                labels, self.progress, self.settings.rays, self.workers)
             dump_matches(self.stages.path('matches.json'), matches,
                          dict(matcher=matcher.settings()))
             counts = dict(
@@ -400,7 +405,8 @@ class SelfTrainingRound:
                                     progress=self.progress, rank=self.rank,
                                     world_size=self.world_size,
                                     extra=self.extra_provenance,
-                                    governor=self.governor)
+                                    governor=self.governor,
+                                    workers=self.workers)
             if self.rank != 0:
                 return settings
             # the labeler's counts, the set's frames

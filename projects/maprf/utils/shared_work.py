@@ -1,5 +1,6 @@
 """Work that the processes of one run share without a barrier: which
-process this is, and waiting for files that others write.
+process this is, waiting for files that others write, and forked workers
+that share a one-process run's per-scene CPU work.
 
 Long work done by some processes (generating a dataset, making a label
 set) is split by scene among all processes; each writes its part
@@ -8,14 +9,25 @@ a collective for work of unbounded length, so no process-group timeout can
 expire, and the same code runs before the process group exists (under
 ``torchrun`` or Slurm, every process starts the tool at once).
 """
+import ctypes
+import multiprocessing
 import os
+import signal
 import time
-from typing import Callable, Tuple
+import traceback
+from typing import Callable, List, Optional, Tuple, TypeVar
 
+import torch
 from mmengine.dist import get_dist_info, is_distributed
 from mmengine.logging import print_log
 
-__all__ = ['process_rank', 'wait_until']
+__all__ = ['process_rank', 'run_shares', 'scene_workers', 'wait_until']
+
+T = TypeVar('T')
+
+#: the most workers chosen without being asked (each holds its own copy
+#: of what it changes of the parent's memory)
+MAX_AUTO_WORKERS = 8
 
 
 def process_rank() -> Tuple[int, int]:
@@ -52,3 +64,126 @@ def wait_until(ready: Callable[[], bool], what: str,
                       logger='current')
             last = now
         time.sleep(poll_seconds)
+
+
+def scene_workers(requested: Optional[int] = None) -> int:
+    """The processes that share a one-process run's per-scene CPU work
+    (:func:`run_shares`): ``requested``, or where None the cores this
+    process may run on (at most :data:`MAX_AUTO_WORKERS`); 1 in a run of
+    several processes, whose ranks share the scenes already.
+
+    Args:
+        requested (int, optional): a config's ``scene_workers``.
+
+    Raises:
+        ValueError: ``requested`` is not a positive integer.
+    """
+    if requested is not None and (isinstance(requested, bool)
+                                  or not isinstance(requested, int)
+                                  or requested < 1):
+        raise ValueError(f'scene_workers must be a positive integer or '
+                         f'None (the cores), got {requested!r}')
+    if process_rank()[1] > 1:
+        return 1
+    if requested is None:
+        return max(1, min(MAX_AUTO_WORKERS, len(os.sched_getaffinity(0))))
+    return requested
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with(parent: int) -> None:
+    """Makes this process get SIGKILL when ``parent`` (the process that
+    forked it) ends, so a killed run leaves no worker behind (Linux
+    ``prctl``; elsewhere nothing happens)."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG,
+                                                signal.SIGKILL)
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # it ended before the call
+        os._exit(1)
+
+
+def _share(work: Callable, rank: int, workers: int, threads: int,
+           parent: int, conn) -> None:
+    """A forked worker's body: ``work(rank, workers)``, its result or its
+    exception sent back through ``conn``."""
+    _die_with(parent)
+    torch.set_num_threads(threads)
+    try:
+        result = (True, work(rank, workers))
+    except BaseException as e:  # noqa: B902 (sent to the parent)
+        result = (False, (e, traceback.format_exc()))
+    try:
+        conn.send(result)
+    except Exception:  # an exception that does not pickle: its text
+        conn.send((False, (None, result[1][1])))
+    conn.close()
+
+
+def run_shares(work: Callable[[int, int], T], workers: int) -> List[T]:
+    """``work(k, workers)`` for every ``k < workers`` at once: share 0 in
+    this process, the others in forked processes; each runs torch with
+    ``torch.get_num_threads() // workers`` threads (at least 1) meanwhile.
+    The shares coordinate through files as the ranks of a run do (e.g.
+    :func:`write_label_set` with ``rank=k, world_size=workers``).
+
+    Args:
+        work (callable): ``work(share, shares)`` -> a small, picklable
+            result (counts; the work itself goes to files).
+        workers (int): the processes.
+
+    Returns:
+        list: the results, in share order.
+
+    Raises:
+        the first failed share's exception (with the worker's traceback as
+        a note), after every worker ended; a worker that died without a
+        word gives a RuntimeError with its exit code.
+    """
+    if workers <= 1:
+        return [work(0, 1)]
+    context = multiprocessing.get_context('fork')
+    threads = torch.get_num_threads()
+    each = max(1, threads // workers)
+    children, parent = [], os.getpid()
+    try:
+        for k in range(1, workers):
+            receive, send = context.Pipe(duplex=False)
+            child = context.Process(
+                target=_share, daemon=True,
+                args=(work, k, workers, each, parent, send))
+            child.start()
+            send.close()
+            children.append((child, receive))
+        torch.set_num_threads(each)
+        results = [work(0, workers)]
+        failures = []
+        for k, (child, receive) in enumerate(children, 1):
+            try:
+                ok, value = receive.recv()
+            except EOFError:
+                child.join()
+                ok, value = False, (RuntimeError(
+                    f'worker {k} of {workers} ended with exit code '
+                    f'{child.exitcode} and no result'), '')
+            child.join()
+            if ok:
+                results.append(value)
+            else:
+                failures.append((k, value))
+        if failures:
+            k, (error, text) = failures[0]
+            if error is None:
+                error = RuntimeError(f'worker {k} of {workers} failed')
+            error.add_note(f'in worker {k} of {workers}:\n{text}')
+            raise error
+        return results
+    finally:
+        torch.set_num_threads(threads)
+        for child, _ in children:
+            if child.is_alive():
+                child.terminate()
+            child.join()

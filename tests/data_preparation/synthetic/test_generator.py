@@ -201,3 +201,15 @@ def test_processes_share_the_generation_by_scene(tmp_path):
             a = json.load(open(alone / folder / f'{split}.json'))
             b = json.load(open(shared / folder / f'{split}.json'))
             assert a == b, (folder, split)
+
+
+def test_forked_workers_write_what_one_process_writes(tmp_path):
+    alone, shared = tmp_path / 'alone', tmp_path / 'shared'
+    make(alone)
+    create_synthetic(str(shared), SETTINGS, dict(train=2, val=1), 0,
+                     progress=False, workers=2)
+    for split in ('train', 'val'):
+        for folder in ('infos', 'gt'):
+            a = json.load(open(alone / folder / f'{split}.json'))
+            b = json.load(open(shared / folder / f'{split}.json'))
+            assert a == b, (folder, split)

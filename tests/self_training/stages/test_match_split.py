@@ -80,3 +80,30 @@ def test_a_matcher_without_views_gets_none():
     match_split(matcher, frames, _predictions(frames), progress=False)
     assert set(matcher.seen) == {f's/{i}' for i in range(5)}
     assert all(v is None for v in matcher.seen.values())
+
+
+class _ByToken(BaseMatcher):
+    """Keeps prediction 0 with a cost that depends on the frame."""
+
+    def settings(self):
+        return {}
+
+    def match(self, prediction, rays, labels=None, views=None):
+        i = float(prediction.token.split('/')[1])
+        return InstanceMatches(prediction.token, 1, [0], [3], [0], [1],
+                               [i / 3], [0.5], [i / 3 - 0.5])
+
+
+def test_forked_workers_match_what_one_process_matches():
+    frames = _Frames()
+    for info in frames.data_list[3:]:  # two scenes
+        info['scene'] = 't'
+    predictions = {info['token']: MapPrediction(
+        info['token'], MapElements([0], np.zeros((1, 2, 3))))
+        for info in frames.data_list}
+    alone = match_split(_ByToken(), frames, predictions, progress=False)
+    shared = match_split(_ByToken(), frames, predictions, progress=False,
+                         workers=2)
+    assert list(shared) == list(alone) == [f's/{i}' for i in range(5)]
+    for token, matches in alone.items():
+        assert shared[token].to_json() == matches.to_json()

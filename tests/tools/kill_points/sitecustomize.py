@@ -2,14 +2,19 @@
 this folder on PYTHONPATH and ``MAPRF_KILL_AT`` set, the process kills
 itself (SIGKILL: no clean-up runs) inside a self-training stage:
 ``predict`` and ``nerf`` once the stage's work is done but before its
-output is recorded, ``label`` after the first scene's labels are kept."""
+output is recorded, ``label`` after the first scene's labels are kept (by
+the process or one of its scene workers, which then kills the process
+it was forked from, as a user's kill would)."""
 import os
 import signal
 
 KILL_AT = os.environ.get('MAPRF_KILL_AT')
+#: the process the tool started as (scene workers are forked from it)
+MAIN = os.getpid()
 
 
 def _die():
+    os.kill(MAIN, signal.SIGKILL)
     os.kill(os.getpid(), signal.SIGKILL)
 
 

@@ -32,7 +32,7 @@ def synthetic_meta(settings: WorldSettings, scenes: Dict[str, int],
 def create_synthetic(root: str, settings: WorldSettings,
                      scenes: Dict[str, int], seed: int = 0,
                      progress: bool = True, rank: int = 0,
-                     world_size: int = 1) -> None:
+                     world_size: int = 1, workers: int = 1) -> None:
     """Generates (or finishes) a synthetic dataset, shared by the
     processes of a run without a barrier (see :func:`.generate_split`).
 
@@ -45,6 +45,8 @@ def create_synthetic(root: str, settings: WorldSettings,
         progress (bool): show progress bars.
         rank (int): this process's rank.
         world_size (int): the processes sharing the work.
+        workers (int): processes of a single process's generation
+            (forked, :func:`run_shares`).
 
     Raises:
         ValueError: a split name that cannot be a file name or that the
@@ -71,4 +73,4 @@ def create_synthetic(root: str, settings: WorldSettings,
 
         generate_split(root, split, names, make_scene, settings,
                        dict(meta, rig=rig.to_dict()), progress, rank,
-                       world_size)
+                       world_size, workers=workers)

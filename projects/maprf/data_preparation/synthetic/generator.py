@@ -20,7 +20,7 @@ from typing import Callable, List
 import numpy as np
 from tqdm import tqdm
 
-from ...utils import check_path_name, wait_until
+from ...utils import check_path_name, run_shares, wait_until
 from ..converters import (CameraRig, assemble_split, check_instance_ids,
                           frame_elements, nearby_elements, neighbour_frames,
                           scale_rig, scene_done, scene_folder, write_frame,
@@ -83,14 +83,17 @@ def write_scene(root: str, split: str, scene: str, world, rig: CameraRig,
 def generate_split(root: str, split: str, scene_names: List[str],
                    make_scene: Callable, settings: WorldSettings,
                    meta: dict, progress: bool = True, rank: int = 0,
-                   world_size: int = 1, poll_seconds: float = 2.0) -> None:
+                   world_size: int = 1, poll_seconds: float = 2.0,
+                   workers: int = 1) -> None:
     """Generates the missing scenes of a split, then assembles the split.
 
     Shared by the processes of a run without a barrier: process ``rank``
     of ``world_size`` makes the missing scenes whose index modulo
     ``world_size`` is ``rank``; rank 0
     then waits for the others' scenes and assembles the split, the others
-    wait for the assembled info file.
+    wait for the assembled info file. A single process (``world_size``
+    1) shares the scenes with ``workers`` forked ones
+    (:func:`run_shares`).
 
     Args:
         root (str): the data root.
@@ -105,6 +108,7 @@ def generate_split(root: str, split: str, scene_names: List[str],
         rank (int): this process's rank.
         world_size (int): the processes sharing the work.
         poll_seconds (float): seconds between looks for others' work.
+        workers (int): processes of a single process's generation.
     """
     check_path_name(split, 'split name')
     for name in scene_names:
@@ -113,12 +117,19 @@ def generate_split(root: str, split: str, scene_names: List[str],
     write_meta(root, meta)
     todo = [i for i, name in enumerate(scene_names)
             if not scene_done(root, split, name)]
-    mine = [i for i in todo if i % world_size == rank]  # by scene index
-    for i in tqdm(mine, desc=f'{split} scenes', disable=not progress,
-                  unit='scene'):
-        world, poses, stamps, seed, rig = make_scene(i)
-        write_scene(root, split, scene_names[i], world, rig, poses, stamps,
-                    settings, seed)
+
+    def share(k: int, shares: int) -> None:
+        mine = [i for i in todo if i % shares == k]  # by scene index
+        for i in tqdm(mine, desc=f'{split} scenes', unit='scene',
+                      disable=not progress or k != 0):
+            world, poses, stamps, seed, rig = make_scene(i)
+            write_scene(root, split, scene_names[i], world, rig, poses,
+                        stamps, settings, seed)
+
+    if world_size > 1:
+        share(rank, world_size)
+    else:
+        run_shares(share, workers)
     if rank == 0:
         wait_until(lambda: all(scene_done(root, split, scene_names[i])
                                for i in todo),

@@ -7,7 +7,7 @@ from tqdm import tqdm
 from ...datasets import dataset_scenes
 from ...structures import (AuxiliaryViews, InstanceMatches, LabelledRays,
                            MapElements, MapPrediction)
-from ...utils import dump_json_atomic, read_json
+from ...utils import dump_json_atomic, read_json, run_shares
 from ..settings import RaySettings
 
 __all__ = ['match_split', 'dump_matches', 'load_matches']
@@ -35,8 +35,8 @@ def _views(scene, info: dict, aux_frames: RaySettings) -> AuxiliaryViews:
 def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
                 labels: Optional[Dict[str, MapElements]] = None,
                 progress: bool = True,
-                aux_frames: Optional[RaySettings] = None
-                ) -> Dict[str, InstanceMatches]:
+                aux_frames: Optional[RaySettings] = None,
+                workers: int = 1) -> Dict[str, InstanceMatches]:
     """The matches of every frame of a dataset.
 
     Args:
@@ -46,11 +46,13 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
         labels (dict, optional): token -> the frame's elements in the
             previous round's label set (for matchers that need them;
             frames without an entry have none).
-        progress (bool): show a progress bar.
+        progress (bool): show a progress bar (of this process's share).
         aux_frames (RaySettings, optional): where a matcher that measures
             its predictions in the auxiliary frames (``needs_views``)
             finds them: ``aux_offsets``, ``tolerance`` and
             ``min_baseline`` (None: the defaults); unused by the others.
+        workers (int): processes that share the scenes
+            (:func:`run_shares`; the matches come back as JSON).
 
     Returns:
         dict: token -> InstanceMatches, in dataset order.
@@ -63,25 +65,47 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
         raise ValueError(f'{type(matcher).__name__} needs the previous '
                          "round's label set: the training dataset names no "
                          'label_file')
+    scenes = list(dict.fromkeys(info['scene'] for info in dataset.data_list))
+
+    def share(k: int, shares: int) -> list:
+        """The matches of share ``k`` of ``shares`` of the scenes, as
+        JSON."""
+        mine = set(scenes[k::shares])
+        frames = sum(info['scene'] in mine for info in dataset.data_list)
+        out = []
+        with tqdm(total=frames, desc='match', unit='frame',
+                  disable=not progress or k != 0) as bar:
+            for scene in dataset_scenes(dataset, only=mine):
+                for info in scene.infos:
+                    out.append(_match(matcher, scene, info, predictions,
+                                      labels, aux_frames).to_json())
+                    bar.update(1)
+        return out
+
     out = {}
-    with tqdm(total=len(dataset.data_list), desc='match', unit='frame',
-              disable=not progress) as bar:
-        for scene in dataset_scenes(dataset):
-            for info in scene.infos:
-                token = info['token']
-                if token not in predictions:
-                    raise ValueError(f'{token}: no predictions')
-                frame_labels = None
-                if labels is not None:
-                    frame_labels = labels.get(token, MapElements.empty())
-                views = _views(scene, info, aux_frames or RaySettings()) \
-                    if matcher.needs_views else None
-                out[token] = matcher.match(
-                    predictions[token],
-                    LabelledRays.from_sample(scene.sample(token)),
-                    frame_labels, views)
-                bar.update(1)
+    for k, frames in enumerate(run_shares(share, workers)):
+        for frame in frames:
+            matches = InstanceMatches.from_json(frame, f'match share {k}')
+            out[matches.token] = matches
     return {info['token']: out[info['token']] for info in dataset.data_list}
+
+
+def _match(matcher, scene, info: dict,
+           predictions: Dict[str, MapPrediction],
+           labels: Optional[Dict[str, MapElements]],
+           aux_frames: Optional[RaySettings]) -> InstanceMatches:
+    """One frame's matches (see :func:`match_split`)."""
+    token = info['token']
+    if token not in predictions:
+        raise ValueError(f'{token}: no predictions')
+    frame_labels = None
+    if labels is not None:
+        frame_labels = labels.get(token, MapElements.empty())
+    views = _views(scene, info, aux_frames or RaySettings()) \
+        if matcher.needs_views else None
+    return matcher.match(predictions[token],
+                         LabelledRays.from_sample(scene.sample(token)),
+                         frame_labels, views)
 
 
 def dump_matches(path: str, matches: Dict[str, InstanceMatches],
