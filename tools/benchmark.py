@@ -17,13 +17,16 @@
     python tools/benchmark.py nerf [--self-training FILE] [--frames 20]
         [--seed 0]
     python tools/benchmark.py round [--frames 40] [--seed 0]
+    python tools/benchmark.py workers [--frames 160] [--workers N]
+        [--seed 0]
 
 Each benchmark lives in its own module of ``tools/benchmarks/``, whose
 docstring says what it times and what its figures mean: ``eval``
 (``chamfer_eval.py``), ``render`` and ``world`` (``synthetic_world.py``),
 ``ipm`` (``ipm_labels.py``), ``infer``, ``train`` and ``profile``
-(``map_model.py``), ``busy`` (``busy.py``), ``nerf`` (``mc_nerf.py``) and
-``round`` (``multi_view_round.py``).
+(``map_model.py``), ``busy`` (``busy.py``), ``nerf`` (``mc_nerf.py``),
+``round`` (``multi_view_round.py``) and ``workers``
+(``scene_workers.py``).
 Commands and measured figures: docs/benchmarks.md.
 """
 import argparse
@@ -47,7 +50,7 @@ def main():
     parser.add_argument('--frames', type=int, help='frames (scenes for '
                         'world); default: eval 6000, render 100, world 30, '
                         'ipm 40, infer 20, train and busy 40, nerf 20, '
-                        'round 40')
+                        'round 40, workers 160')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--label-scale', type=float,
                         help="render: 2D label size relative to the images "
@@ -68,6 +71,9 @@ def main():
                         'MC-NeRF training steps')
     parser.add_argument('--no-governor', action='store_true',
                         help='busy: without the thread governor')
+    parser.add_argument('--workers', type=int,
+                        help='workers: the processes against one (default: '
+                        'one per core, at most 8)')
     parser.add_argument('--self-training', default=DEFAULT_SELF_TRAINING,
                         help='nerf: the config with the self_training '
                         'section')
@@ -76,7 +82,7 @@ def main():
         args.frames = dict(eval=6000, render=100, world=30, ipm=40,
                            infer=20, train=40, profile=40,
                            busy=20 if args.stage == 'nerf' else 40,
-                           nerf=20, round=40)[args.benchmark]
+                           nerf=20, round=40, workers=160)[args.benchmark]
     figures = BENCHMARKS[args.benchmark](args)
     figures.update(
         cpu_count=os.cpu_count(), machine=platform.machine(),

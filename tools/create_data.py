@@ -2,7 +2,7 @@
 
     python tools/create_data.py config CONFIG [--cfg-options KEY=VALUE ...]
     python tools/create_data.py synthetic --out DIR [--scenes N]
-        [--val-scenes K] [--frames F] [--seed S]
+        [--val-scenes K] [--frames F] [--seed S] [--workers N]
         [--terrain hilly|flat|mixed] [--rig nuscenes|av2|RIG.json]
         [--image-scale X] [--label-scale L] [--annotator-distance D]
     python tools/create_data.py av2-replay --log LOGDIR [--log ...]
@@ -42,6 +42,7 @@ from projects.maprf.data_preparation.nuscenes import (NuScenesSettings,
                                                       convert_nuscenes)
 from projects.maprf.data_preparation.synthetic import (WorldSettings,
                                                        create_synthetic)
+from projects.maprf.utils import scene_workers
 
 
 def parse_args(argv=None):
@@ -61,6 +62,9 @@ def parse_args(argv=None):
     syn.add_argument('--frames', type=int, default=40,
                      help='frames per scene (20 to 100)')
     syn.add_argument('--seed', type=int, default=0)
+    syn.add_argument('--workers', type=int,
+                     help='processes that share the scenes (default: one '
+                     'per core, at most 8)')
     syn.add_argument('--terrain', choices=['hilly', 'flat', 'mixed'],
                      default='hilly')
     syn.add_argument('--rig', default='nuscenes',
@@ -233,7 +237,7 @@ def main(argv=None):
                 annotator_distance=args.annotator_distance)
             create_synthetic(args.out, settings,
                              dict(train=args.scenes, val=args.val_scenes),
-                             args.seed)
+                             args.seed, workers=scene_workers(args.workers))
         except (ValueError, FileNotFoundError) as e:
             sys.exit(f'error: {e}')
     elif args.kind == 'av2':

@@ -241,3 +241,16 @@ def test_round_benchmark(repo_root):
     assert figures['elements_per_frame'] > 0
     for key in ('match_seconds_per_frame', 'label_seconds_per_frame'):
         assert 0 < figures[key] < math.inf, key
+
+
+def test_workers_benchmark(repo_root):
+    """One process and two write the same label set of two scenes; a time
+    for each and their ratio."""
+    figures = _figures(repo_root, 'workers', '--frames', '80',
+                       '--workers', '2')
+    assert figures['benchmark'] == 'workers' and figures['workers'] == 2
+    assert figures['scenes'] == 2 and figures['frames'] == 80
+    assert figures['same_labels'] is True
+    one, two = figures['seconds_per_frame_1'], figures['seconds_per_frame_2']
+    assert 0 < one < math.inf and 0 < two < math.inf
+    assert abs(figures['speedup'] - one / two) <= 0.005 + 1e-3 * one / two

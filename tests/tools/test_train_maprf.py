@@ -43,6 +43,9 @@ def _options(root):
         # the untrained model's predictions pass the matcher's gates
         'self_training.matcher.min_score=0.0',
         'self_training.matcher.max_geometric_cost=100.0',
+        # two scene workers share the world, the match and label stages
+        # (one process; under torchrun the ranks share them instead)
+        'scene_workers=2',
         # validation reads the val GT, which is moved away too
         'val_dataloader=None', 'val_cfg=None', 'val_evaluator=None',
         'test_dataloader=None', 'test_cfg=None', 'test_evaluator=None']

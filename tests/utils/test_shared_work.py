@@ -13,6 +13,7 @@ import pytest
 import torch
 
 from projects.maprf.utils import run_shares, scene_workers
+from projects.maprf.utils.thread_governor import process_cpus
 
 REPO = osp.dirname(osp.dirname(osp.dirname(osp.abspath(__file__))))
 
@@ -21,14 +22,31 @@ def _who(k, shares):
     return k, shares, os.getpid(), torch.get_num_threads()
 
 
-def test_every_share_runs_at_once_in_its_own_process():
+def test_every_share_runs_in_its_own_process():
     threads = torch.get_num_threads()
     results = run_shares(_who, 3)
     assert [r[:2] for r in results] == [(0, 3), (1, 3), (2, 3)]
     assert results[0][2] == os.getpid()
     assert len({r[2] for r in results}) == 3
-    assert all(r[3] == max(1, threads // 3) for r in results)
+    # this process gets its share of the threads, a forked worker one
+    assert results[0][3] == max(1, threads // 3)
+    assert [r[3] for r in results[1:]] == [1, 1]
     assert torch.get_num_threads() == threads  # restored
+
+
+def test_the_shares_run_at_once(tmp_path):
+    """Each share waits for all to have started: one after another, the
+    first would wait in vain."""
+    def work(k, shares):
+        (tmp_path / str(k)).touch()
+        deadline = time.monotonic() + 30
+        while len(os.listdir(tmp_path)) < shares:
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(0.01)
+        return True
+
+    assert run_shares(work, 3) == [True, True, True]
 
 
 def test_one_worker_is_this_process():
@@ -59,6 +77,12 @@ def test_a_worker_that_dies_without_a_word_is_an_error():
     with pytest.raises(RuntimeError, match='worker 1 of 2 ended with exit '
                        'code 3'):
         run_shares(_dies_in_share_1, 2)
+
+
+def test_a_result_that_does_not_pickle_is_an_error():
+    with pytest.raises(RuntimeError, match='worker 1 of 2 failed') as info:
+        run_shares(lambda k, shares: lambda: k, 2)
+    assert 'pickle' in '\n'.join(info.value.__notes__).lower()
 
 
 def _share_0_fails(k, shares):
@@ -118,7 +142,8 @@ def test_scene_workers(monkeypatch):
     for name in ('RANK', 'WORLD_SIZE', 'SLURM_PROCID', 'SLURM_NTASKS'):
         monkeypatch.delenv(name, raising=False)
     assert scene_workers(3) == 3
-    assert scene_workers(None) == min(8, len(os.sched_getaffinity(0)))
+    assert scene_workers(None) == min(8, len(process_cpus()),
+                                      torch.get_num_threads())
     for bad in (0, -1, 1.5, True, '2'):
         with pytest.raises(ValueError, match='scene_workers'):
             scene_workers(bad)

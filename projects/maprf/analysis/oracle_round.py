@@ -102,7 +102,8 @@ class OracleRound(SelfTrainingRound):
     """A round whose predictions are the GT elements (``oracle``: the
     arguments of :func:`gt_predictions` but the GT and frames), its long
     stages stepping ``governor`` (a :class:`ThreadGovernor`) as a round
-    does."""
+    does (the match and label stages only where they fork no scene
+    workers, ``scene_workers=1``)."""
 
     def __init__(self, cfg, out, oracle, gt_file, previous_labels=None,
                  progress=True, governor=None):

@@ -182,8 +182,9 @@ def write_label_set(generator, dataset, out: str, split: str,
     of the scenes; rank 0 then waits for the others' scenes and writes the
     file, and the other ranks wait for the file. Nobody waits at a barrier.
     A single process (``world_size`` 1) with ``workers > 1`` shares the
-    scenes with forked workers the same way (:func:`run_shares`) and adds
-    their counts to the generator's ``stats``.
+    unfinished scenes with forked workers (:func:`run_shares`; at most one
+    a scene) and adds their counts to the generator's ``stats`` (float
+    sums then differ from one process's in their last bits).
 
     Args:
         generator (BaseLabelGenerator): the generator.
@@ -219,23 +220,28 @@ def write_label_set(generator, dataset, out: str, split: str,
     scenes = list(dict.fromkeys(info['scene'] for info in dataset.data_list))
     before = dict(getattr(generator, 'stats', {}))
 
-    def share(k: int, shares: int) -> tuple:
-        """Labels share ``k`` of ``shares``: its frames and counts."""
-        mine = [s for i, s in enumerate(scenes)
-                if i % shares == k and s not in done]
+    def label(mine: list, show: bool, governed_by, forked: bool) -> tuple:
+        """Labels the scenes ``mine``: their frames, and a forked
+        worker's counts."""
         fresh = 0
         for scene, labels in governed(generator.label_scenes(
-                dataset, skip=done, only=mine, progress=progress and k == 0),
-                governor if shares == world_size else None):
+                dataset, skip=done, only=mine, progress=show), governed_by):
             writer.add(scene, labels)
             fresh += len(labels)
-        return fresh, _stats_since(getattr(generator, 'stats', {}), before)
+        return fresh, (_stats_since(generator.stats, before)
+                       if forked and hasattr(generator, 'stats') else {})
 
     start = time.perf_counter()
-    if world_size > 1:
-        fresh = share(rank, world_size)[0]
-    else:
-        results = run_shares(share, workers)
+    if world_size > 1:  # by index among all, as every rank deals them
+        fresh = label([s for i, s in enumerate(scenes)
+                       if i % world_size == rank and s not in done],
+                      progress, governor, False)[0]
+    else:  # the unfinished scenes, among at most as many processes
+        todo = [s for s in scenes if s not in done]
+        shares = max(1, min(workers, len(todo)))
+        results = run_shares(lambda k, n: label(
+            todo[k::n], progress and k == 0,
+            governor if n == 1 else None, k > 0), shares)
         fresh = sum(r[0] for r in results)
         for _, counts in results[1:]:  # the forked workers' counts
             for key, value in counts.items():

@@ -15,11 +15,12 @@ share of the scenes (rank 0 gathers them; :func:`write_label_set`), rank 0
 matches, draws the rays and trains the MC-NeRF while the others poll for
 the stage records. A single process shares its match and label stages
 by scene with the config's ``scene_workers`` forked processes
-(:func:`scene_workers`: by default one per core). No stage reads a 3D
-map (each runs in the weak-supervision scope, where a GT read raises):
-the map model sees images, the matcher and the field 2D labels, calibration and
-poses (and the previous round's label set, given as an argument, for
-the hierarchical matcher).
+(:func:`scene_workers`: by default one per core, at most 8; a field on
+a GPU labels in the process). No stage reads a 3D map (each runs in the
+weak-supervision scope, where a GT read raises): the map model sees
+images, the matcher and the field 2D labels, calibration and poses
+(and the previous round's label set, given as an argument, for the
+hierarchical matcher).
 """
 import copy
 import functools
@@ -398,6 +399,9 @@ class SelfTrainingRound:
             default_args=dict(inputs, predictions=predictions,
                               matches=matches, provenance=provenance))
         settings = dict(nerf=before, labeler=labeler.settings())
+        # a forked worker may not use the CUDA this process has used
+        workers = 1 if labeler_type.needs_nerf and torch.device(
+            self.device).type != 'cpu' else self.workers
         if not osp.isfile(self.out) or not self._reused('label', settings):
             start = time.perf_counter()
             stats = write_label_set(labeler, self.frames, self.out,
@@ -406,7 +410,7 @@ class SelfTrainingRound:
                                     world_size=self.world_size,
                                     extra=self.extra_provenance,
                                     governor=self.governor,
-                                    workers=self.workers)
+                                    workers=workers)
             if self.rank != 0:
                 return settings
             # the labeler's counts, the set's frames

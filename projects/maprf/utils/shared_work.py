@@ -21,6 +21,8 @@ import torch
 from mmengine.dist import get_dist_info, is_distributed
 from mmengine.logging import print_log
 
+from .thread_governor import process_cpus
+
 __all__ = ['process_rank', 'run_shares', 'scene_workers', 'wait_until']
 
 T = TypeVar('T')
@@ -68,9 +70,11 @@ def wait_until(ready: Callable[[], bool], what: str,
 
 def scene_workers(requested: Optional[int] = None) -> int:
     """The processes that share a one-process run's per-scene CPU work
-    (:func:`run_shares`): ``requested``, or where None the cores this
-    process may run on (at most :data:`MAX_AUTO_WORKERS`); 1 in a run of
-    several processes, whose ranks share the scenes already.
+    (:func:`run_shares`): ``requested``, or where None one per core this
+    process may use: the least of its cores (:func:`process_cpus`),
+    torch's thread count now (``OMP_NUM_THREADS``, or what the thread
+    governor left) and :data:`MAX_AUTO_WORKERS`; 1 in a run of several
+    processes, whose ranks share the scenes already.
 
     Args:
         requested (int, optional): a config's ``scene_workers``.
@@ -86,7 +90,8 @@ def scene_workers(requested: Optional[int] = None) -> int:
     if process_rank()[1] > 1:
         return 1
     if requested is None:
-        return max(1, min(MAX_AUTO_WORKERS, len(os.sched_getaffinity(0))))
+        return max(1, min(MAX_AUTO_WORKERS, len(process_cpus()),
+                          torch.get_num_threads()))
     return requested
 
 
@@ -94,8 +99,9 @@ _PR_SET_PDEATHSIG = 1
 
 
 def _die_with(parent: int) -> None:
-    """Makes this process get SIGKILL when ``parent`` (the process that
-    forked it) ends, so a killed run leaves no worker behind (Linux
+    """Makes this process get SIGKILL when the thread that forked it
+    ends (``run_shares`` waits for its workers in that thread, so that is
+    when ``parent`` ends), so a killed run leaves no worker behind (Linux
     ``prctl``; elsewhere nothing happens)."""
     try:
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG,
@@ -106,59 +112,74 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
-def _share(work: Callable, rank: int, workers: int, threads: int,
-           parent: int, conn) -> None:
-    """A forked worker's body: ``work(rank, workers)``, its result or its
-    exception sent back through ``conn``."""
+def _share(work: Callable, rank: int, workers: int, parent: int,
+           conn) -> None:
+    """A forked worker's body: ``work(rank, workers)`` with one torch
+    thread (GNU OpenMP's thread pool does not survive a fork), its result
+    or its exception sent back through ``conn``."""
     _die_with(parent)
-    torch.set_num_threads(threads)
+    torch.set_num_threads(1)
     try:
         result = (True, work(rank, workers))
     except BaseException as e:  # noqa: B902 (sent to the parent)
         result = (False, (e, traceback.format_exc()))
     try:
         conn.send(result)
-    except Exception:  # an exception that does not pickle: its text
-        conn.send((False, (None, result[1][1])))
+    except Exception:  # noqa: B902 (a result or an error that won't pickle)
+        conn.send((False, (None, ''.join(
+            ([result[1][1]] if not result[0] else [])
+            + [traceback.format_exc()]))))
     conn.close()
+
+
+def _with_traceback(error: BaseException, text: str) -> BaseException:
+    """``error`` carrying a worker's traceback ``text``: as a note (Python
+    3.11), else as its cause."""
+    if hasattr(error, 'add_note'):
+        error.add_note(text)
+    else:
+        error.__cause__ = RuntimeError(text)
+    return error
 
 
 def run_shares(work: Callable[[int, int], T], workers: int) -> List[T]:
     """``work(k, workers)`` for every ``k < workers`` at once: share 0 in
-    this process, the others in forked processes; each runs torch with
-    ``torch.get_num_threads() // workers`` threads (at least 1) meanwhile.
-    The shares coordinate through files as the ranks of a run do (e.g.
-    :func:`write_label_set` with ``rank=k, world_size=workers``).
+    this process with ``torch.get_num_threads() // workers`` threads (at
+    least 1) meanwhile, the others in forked processes with one thread
+    each. The shares coordinate through files as the ranks of a run do
+    (e.g. :func:`write_label_set`); none may wait for another's work. Each
+    worker holds its own copy of the memory it writes to. A forked worker
+    must not use CUDA where this process has.
 
     Args:
         work (callable): ``work(share, shares)`` -> a small, picklable
-            result (counts; the work itself goes to files).
+            result (counts, JSON-ready data; the work itself goes to
+            files).
         workers (int): the processes.
 
     Returns:
         list: the results, in share order.
 
     Raises:
-        the first failed share's exception (with the worker's traceback as
-        a note), after every worker ended; a worker that died without a
-        word gives a RuntimeError with its exit code.
+        the first failed share's exception (with the worker's traceback
+        as a note), once share 0 is done and every worker ended; a worker
+        that died without a word, or whose result does not pickle, gives
+        a RuntimeError.
     """
     if workers <= 1:
         return [work(0, 1)]
     context = multiprocessing.get_context('fork')
     threads = torch.get_num_threads()
-    each = max(1, threads // workers)
     children, parent = [], os.getpid()
     try:
         for k in range(1, workers):
             receive, send = context.Pipe(duplex=False)
-            child = context.Process(
-                target=_share, daemon=True,
-                args=(work, k, workers, each, parent, send))
+            child = context.Process(target=_share, daemon=True,
+                                    args=(work, k, workers, parent, send))
             child.start()
             send.close()
             children.append((child, receive))
-        torch.set_num_threads(each)
+        torch.set_num_threads(max(1, threads // workers))
         results = [work(0, workers)]
         failures = []
         for k, (child, receive) in enumerate(children, 1):
@@ -169,6 +190,8 @@ def run_shares(work: Callable[[int, int], T], workers: int) -> List[T]:
                 ok, value = False, (RuntimeError(
                     f'worker {k} of {workers} ended with exit code '
                     f'{child.exitcode} and no result'), '')
+            except Exception:  # noqa: B902 (an error that won't unpickle)
+                ok, value = False, (None, traceback.format_exc())
             child.join()
             if ok:
                 results.append(value)
@@ -178,12 +201,12 @@ def run_shares(work: Callable[[int, int], T], workers: int) -> List[T]:
             k, (error, text) = failures[0]
             if error is None:
                 error = RuntimeError(f'worker {k} of {workers} failed')
-            error.add_note(f'in worker {k} of {workers}:\n{text}')
-            raise error
+            raise _with_traceback(error, f'in worker {k} of {workers}:\n'
+                                  f'{text}')
         return results
     finally:
         torch.set_num_threads(threads)
         for child, _ in children:
             if child.is_alive():
-                child.terminate()
+                child.kill()
             child.join()

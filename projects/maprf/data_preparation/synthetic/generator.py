@@ -92,8 +92,8 @@ def generate_split(root: str, split: str, scene_names: List[str],
     ``world_size`` is ``rank``; rank 0
     then waits for the others' scenes and assembles the split, the others
     wait for the assembled info file. A single process (``world_size``
-    1) shares the scenes with ``workers`` forked ones
-    (:func:`run_shares`).
+    1) shares the missing scenes with ``workers`` forked ones (at most
+    one a scene; :func:`run_shares`).
 
     Args:
         root (str): the data root.
@@ -118,18 +118,18 @@ def generate_split(root: str, split: str, scene_names: List[str],
     todo = [i for i, name in enumerate(scene_names)
             if not scene_done(root, split, name)]
 
-    def share(k: int, shares: int) -> None:
-        mine = [i for i in todo if i % shares == k]  # by scene index
+    def make(mine: List[int], show: bool) -> None:
         for i in tqdm(mine, desc=f'{split} scenes', unit='scene',
-                      disable=not progress or k != 0):
+                      disable=not show):
             world, poses, stamps, seed, rig = make_scene(i)
             write_scene(root, split, scene_names[i], world, rig, poses,
                         stamps, settings, seed)
 
-    if world_size > 1:
-        share(rank, world_size)
-    else:
-        run_shares(share, workers)
+    if world_size > 1:  # by scene index
+        make([i for i in todo if i % world_size == rank], progress)
+    else:  # the missing scenes, among at most as many processes
+        run_shares(lambda k, n: make(todo[k::n], progress and k == 0),
+                   max(1, min(workers, len(todo))))
     if rank == 0:
         wait_until(lambda: all(scene_done(root, split, scene_names[i])
                                for i in todo),

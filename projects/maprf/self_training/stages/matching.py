@@ -51,8 +51,8 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
             its predictions in the auxiliary frames (``needs_views``)
             finds them: ``aux_offsets``, ``tolerance`` and
             ``min_baseline`` (None: the defaults); unused by the others.
-        workers (int): processes that share the scenes
-            (:func:`run_shares`; the matches come back as JSON).
+        workers (int): processes that share the scenes (at most one a
+            scene; :func:`run_shares`, the matches come back as JSON).
 
     Returns:
         dict: token -> InstanceMatches, in dataset order.
@@ -68,8 +68,8 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
     scenes = list(dict.fromkeys(info['scene'] for info in dataset.data_list))
 
     def share(k: int, shares: int) -> list:
-        """The matches of share ``k`` of ``shares`` of the scenes, as
-        JSON."""
+        """(token, matches as JSON) of share ``k`` of ``shares`` of the
+        scenes."""
         mine = set(scenes[k::shares])
         frames = sum(info['scene'] in mine for info in dataset.data_list)
         out = []
@@ -77,16 +77,16 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
                   disable=not progress or k != 0) as bar:
             for scene in dataset_scenes(dataset, only=mine):
                 for info in scene.infos:
-                    out.append(_match(matcher, scene, info, predictions,
-                                      labels, aux_frames).to_json())
+                    out.append((info['token'], _match(
+                        matcher, scene, info, predictions, labels,
+                        aux_frames).to_json()))
                     bar.update(1)
         return out
 
-    out = {}
-    for k, frames in enumerate(run_shares(share, workers)):
-        for frame in frames:
-            matches = InstanceMatches.from_json(frame, f'match share {k}')
-            out[matches.token] = matches
+    shares = max(1, min(workers, len(scenes)))
+    out = {token: InstanceMatches.from_json(frame, f'match share {k}')
+           for k, frames in enumerate(run_shares(share, shares))
+           for token, frame in frames}
     return {info['token']: out[info['token']] for info in dataset.data_list}
 
 
