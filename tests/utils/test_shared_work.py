@@ -12,7 +12,7 @@ import time
 import pytest
 import torch
 
-from projects.maprf.utils import run_shares, scene_workers
+from projects.maprf.utils import run_shares, scene_workers, share_items
 from projects.maprf.utils.thread_governor import process_cpus
 
 REPO = osp.dirname(osp.dirname(osp.dirname(osp.abspath(__file__))))
@@ -151,3 +151,16 @@ def test_scene_workers(monkeypatch):
     monkeypatch.setenv('RANK', '0')
     monkeypatch.setenv('WORLD_SIZE', '2')
     assert scene_workers(3) == 1 and scene_workers(None) == 1
+
+
+def _mine(items, k):
+    return k, items, os.getpid()
+
+
+def test_items_are_dealt_among_at_most_as_many_shares():
+    results = share_items(_mine, ['a', 'b', 'c', 'd', 'e'], 2)
+    assert [r[:2] for r in results] == [(0, ['a', 'c', 'e']),
+                                        (1, ['b', 'd'])]
+    # fewer items than workers: no idle worker is forked
+    assert share_items(_mine, ['a'], 4) == [(0, ['a'], os.getpid())]
+    assert share_items(_mine, [], 4) == [(0, [], os.getpid())]

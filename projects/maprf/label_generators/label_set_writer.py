@@ -15,7 +15,7 @@ from ..structures import (MapElements, MapJSONSample, data_identity,
                           dump_map_json, is_gt_path, load_map_json,
                           provenance_mismatches)
 from ..utils import (ThreadGovernor, dump_json_atomic, governed, read_json,
-                     run_shares, wait_until)
+                     share_items, wait_until)
 
 __all__ = ['LabelSetWriter', 'label_set_provenance', 'write_label_set']
 
@@ -182,7 +182,7 @@ def write_label_set(generator, dataset, out: str, split: str,
     of the scenes; rank 0 then waits for the others' scenes and writes the
     file, and the other ranks wait for the file. Nobody waits at a barrier.
     A single process (``world_size`` 1) with ``workers > 1`` shares the
-    unfinished scenes with forked workers (:func:`run_shares`; at most one
+    unfinished scenes with forked workers (:func:`share_items`; at most one
     a scene) and adds their counts to the generator's ``stats`` (float
     sums then differ from one process's in their last bits).
 
@@ -238,10 +238,10 @@ def write_label_set(generator, dataset, out: str, split: str,
                       progress, governor, False)[0]
     else:  # the unfinished scenes, among at most as many processes
         todo = [s for s in scenes if s not in done]
-        shares = max(1, min(workers, len(todo)))
-        results = run_shares(lambda k, n: label(
-            todo[k::n], progress and k == 0,
-            governor if n == 1 else None, k > 0), shares)
+        alone = min(workers, len(todo)) <= 1
+        results = share_items(lambda mine, k: label(
+            mine, progress and k == 0, governor if alone else None, k > 0),
+            todo, workers)
         fresh = sum(r[0] for r in results)
         for _, counts in results[1:]:  # the forked workers' counts
             for key, value in counts.items():

@@ -15,7 +15,7 @@ import os
 import signal
 import time
 import traceback
-from typing import Callable, List, Optional, Tuple, TypeVar
+from typing import Callable, List, Optional, Sequence, Tuple, TypeVar
 
 import torch
 from mmengine.dist import get_dist_info, is_distributed
@@ -23,7 +23,8 @@ from mmengine.logging import print_log
 
 from .thread_governor import process_cpus
 
-__all__ = ['process_rank', 'run_shares', 'scene_workers', 'wait_until']
+__all__ = ['process_rank', 'run_shares', 'scene_workers', 'share_items',
+           'wait_until']
 
 T = TypeVar('T')
 
@@ -210,3 +211,22 @@ def run_shares(work: Callable[[int, int], T], workers: int) -> List[T]:
             if child.is_alive():
                 child.kill()
             child.join()
+
+
+def share_items(work: Callable[[list, int], T], items: Sequence,
+                workers: int) -> List[T]:
+    """``work(items[k::n], k)`` for each of the ``n`` shares of ``items``
+    at once (:func:`run_shares`), ``n`` the least of ``workers`` and the
+    items (at least 1: a share without items forks no worker).
+
+    Args:
+        work (callable): ``work(mine, share)`` -> a small, picklable
+            result; share 0 runs in this process.
+        items (Sequence): e.g. the unfinished scenes.
+        workers (int): the most processes.
+
+    Returns:
+        list: the results, in share order.
+    """
+    return run_shares(lambda k, n: work(list(items[k::n]), k),
+                      max(1, min(workers, len(items))))

@@ -20,7 +20,7 @@ from typing import Callable, List
 import numpy as np
 from tqdm import tqdm
 
-from ...utils import check_path_name, run_shares, wait_until
+from ...utils import check_path_name, share_items, wait_until
 from ..converters import (CameraRig, assemble_split, check_instance_ids,
                           frame_elements, nearby_elements, neighbour_frames,
                           scale_rig, scene_done, scene_folder, write_frame,
@@ -93,7 +93,7 @@ def generate_split(root: str, split: str, scene_names: List[str],
     then waits for the others' scenes and assembles the split, the others
     wait for the assembled info file. A single process (``world_size``
     1) shares the missing scenes with ``workers`` forked ones (at most
-    one a scene; :func:`run_shares`).
+    one a scene; :func:`share_items`).
 
     Args:
         root (str): the data root.
@@ -128,8 +128,8 @@ def generate_split(root: str, split: str, scene_names: List[str],
     if world_size > 1:  # by scene index
         make([i for i in todo if i % world_size == rank], progress)
     else:  # the missing scenes, among at most as many processes
-        run_shares(lambda k, n: make(todo[k::n], progress and k == 0),
-                   max(1, min(workers, len(todo))))
+        share_items(lambda mine, k: make(mine, progress and k == 0), todo,
+                    workers)
     if rank == 0:
         wait_until(lambda: all(scene_done(root, split, scene_names[i])
                                for i in todo),

@@ -7,7 +7,7 @@ from tqdm import tqdm
 from ...datasets import dataset_scenes
 from ...structures import (AuxiliaryViews, InstanceMatches, LabelledRays,
                            MapElements, MapPrediction)
-from ...utils import dump_json_atomic, read_json, run_shares
+from ...utils import dump_json_atomic, read_json, share_items
 from ..settings import RaySettings
 
 __all__ = ['match_split', 'dump_matches', 'load_matches']
@@ -52,7 +52,7 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
             finds them: ``aux_offsets``, ``tolerance`` and
             ``min_baseline`` (None: the defaults); unused by the others.
         workers (int): processes that share the scenes (at most one a
-            scene; :func:`run_shares`, the matches come back as JSON).
+            scene; :func:`share_items`, the matches come back as JSON).
 
     Returns:
         dict: token -> InstanceMatches, in dataset order.
@@ -67,10 +67,10 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
                          'label_file')
     scenes = list(dict.fromkeys(info['scene'] for info in dataset.data_list))
 
-    def share(k: int, shares: int) -> list:
-        """(token, matches as JSON) of share ``k`` of ``shares`` of the
-        scenes."""
-        mine = set(scenes[k::shares])
+    def share(mine: list, k: int) -> list:
+        """(token, matches as JSON) of the scenes ``mine`` (share
+        ``k``)."""
+        mine = set(mine)
         frames = sum(info['scene'] in mine for info in dataset.data_list)
         out = []
         with tqdm(total=frames, desc='match', unit='frame',
@@ -83,9 +83,8 @@ def match_split(matcher, dataset, predictions: Dict[str, MapPrediction],
                     bar.update(1)
         return out
 
-    shares = max(1, min(workers, len(scenes)))
     out = {token: InstanceMatches.from_json(frame, f'match share {k}')
-           for k, frames in enumerate(run_shares(share, shares))
+           for k, frames in enumerate(share_items(share, scenes, workers))
            for token, frame in frames}
     return {info['token']: out[info['token']] for info in dataset.data_list}
 
